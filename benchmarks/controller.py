@@ -21,10 +21,10 @@ from pathlib import Path
 import numpy as np
 from rapidinterp.api import load_sources
 
-from rapidgen import kinematics
-from rapidgen.controller import IRB140Controller
-from rapidgen.robot import load_robot
-from rapidgen.rotations import matrix_from_quaternion
+from rapidgen.robot import kinematics
+from rapidgen.robot.rotations import matrix_from_quaternion
+from rapidgen.robot.spec import load_robot
+from rapidgen.sim.controller import IRB140Controller
 
 
 def program(n: int, seconds: float) -> str:

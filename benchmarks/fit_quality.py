@@ -33,11 +33,12 @@ from pathlib import Path
 
 import numpy as np
 
-from rapidgen.cmd_fit import FitOutcome, fit_model
-from rapidgen.paths import TaskPath, car_door_path
-from rapidgen.paths_extra import hood_path, side_path
-from rapidgen.robot import load_robot
-from rapidgen.tooldata import default_tool
+from rapidgen.fit.pathfit import FitOutcome, fit_model
+from rapidgen.paths.cardoor import car_door_path
+from rapidgen.paths.panels import hood_path, side_path
+from rapidgen.paths.taskpath import TaskPath
+from rapidgen.robot.spec import load_robot
+from rapidgen.robot.tooldata import default_tool
 
 TARGETS = {"rms_deg": 2.0, "terms": 12, "u_ratio_mean": 0.99, "u_ratio_min": 0.97,
            "cli_seconds": 10.0}

@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from rapidgen import kinematics as kin
-from rapidgen.robot import load_robot
+from rapidgen.robot import kinematics as kin
+from rapidgen.robot.spec import load_robot
 
 
 def best_time(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:

@@ -9,9 +9,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from rapidgen.cmd_demo import PATH_MODULE, path_module_text
 from rapidgen.fileio import atomic_write_files
-from rapidgen.paths import car_door_path, path_to_csv
+from rapidgen.paths.cardoor import car_door_path
+from rapidgen.paths.csvfile import path_to_csv
+from rapidgen.sim.demo import PATH_MODULE, path_module_text
 
 HERE = Path(__file__).resolve().parent
 

@@ -2,6 +2,6 @@
 
 import sys
 
-from rapidgen.cli import main
+from rapidgen.cli.main import main
 
 sys.exit(main())

@@ -22,15 +22,16 @@ import pytest
 from numpy.typing import NDArray
 from rapidinterp.api import load_sources
 
-from rapidgen import codegen, kinematics
-from rapidgen.basis import Normalisation, Term
-from rapidgen.controller import LOG_COLUMNS, IRB140Controller
-from rapidgen.model import Model, apply_model, task_of_pose
-from rapidgen.paths import load_path
-from rapidgen.robot import load_robot
-from rapidgen.rotations import matrix_from_zyz, quaternion_from_zyz, zyz_from_matrix
-from rapidgen.runner import run_program
-from rapidgen.task import Task
+from rapidgen.fit.basis import Normalisation, Term
+from rapidgen.fit.modelfile import Model, apply_model, task_of_pose
+from rapidgen.fit.task import Task
+from rapidgen.paths.load import load_path
+from rapidgen.rapid import codegen
+from rapidgen.robot import kinematics
+from rapidgen.robot.rotations import matrix_from_zyz, quaternion_from_zyz, zyz_from_matrix
+from rapidgen.robot.spec import load_robot
+from rapidgen.sim.controller import LOG_COLUMNS, IRB140Controller
+from rapidgen.sim.runner import run_program
 
 F = NDArray[np.float64]
 ROBOT = load_robot()
@@ -496,14 +497,14 @@ ENDMODULE
 def test_model_file_round_trip_keeps_task_frame_and_work_object(tmp_path: Path) -> None:
     """save_model / load_model keep the task frame, tool and work object: the generated
     modules of the reloaded model are the same text."""
-    from rapidgen.model import load_model, save_model
+    from rapidgen.fit.modelfile import load_model, save_model
 
     m = make_model(R_TASK_MAIN, unwrap_psi=False)
     save_model(m, tmp_path / "m.json")
     back = load_model(tmp_path / "m.json")
     assert back.wobjdata == WOBJ and back.tooldata == TOOL
     assert angle_between(quat_to_matrix(back.task_quaternion), R_TASK_MAIN) < 1e-9
-    from rapidgen.paths import TaskPath
+    from rapidgen.paths.taskpath import TaskPath
 
     path = TaskPath(p=T_PATH[:, :3, 3].copy(),
                     q=np.stack([matrix_to_quat(T[:3, :3]) for T in T_PATH]), t=None, name="Aud")
@@ -685,10 +686,10 @@ def test_hood_pointing_down_runs_through_its_task_frame() -> None:
     """A spray axis straight down (theta = 180 deg in the base frame, where ZYZ is singular):
     with the task frame choose_task_frame gives, the generated program on the controller model
     reaches every target with phi = -p(s) evaluated in that frame (default tool)."""
-    from rapidgen.paths import TaskPath
-    from rapidgen.paths_extra import hood_path
-    from rapidgen.task import choose_task_frame
-    from rapidgen.tooldata import DEFAULT_TOOLDATA, default_tool
+    from rapidgen.fit.task import choose_task_frame
+    from rapidgen.paths.panels import hood_path
+    from rapidgen.paths.taskpath import TaskPath
+    from rapidgen.robot.tooldata import DEFAULT_TOOLDATA, default_tool
 
     hp = hood_path()
     idx = np.linspace(0, len(hp) - 1, 9).astype(int)

@@ -8,7 +8,7 @@ import sys
 import pytest
 
 import rapidgen
-from rapidgen.cli import main
+from rapidgen.cli.main import main
 from rapidgen.errors import SourcePos, UserError
 
 

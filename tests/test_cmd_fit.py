@@ -9,14 +9,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rapidgen.cli import main
-from rapidgen.cmd_fit import fit_model
-from rapidgen.model import SCHEMA, load_model
-from rapidgen.paths import TaskPath, car_door_path, write_path_csv
-from rapidgen.paths_extra import hood_path
-from rapidgen.robot import load_robot
-from rapidgen.task import Task
-from rapidgen.tooldata import default_tool, parse_tooldata
+from rapidgen.cli.main import main
+from rapidgen.fit.modelfile import SCHEMA, load_model
+from rapidgen.fit.pathfit import fit_model
+from rapidgen.fit.task import Task
+from rapidgen.paths.cardoor import car_door_path
+from rapidgen.paths.csvfile import write_path_csv
+from rapidgen.paths.panels import hood_path
+from rapidgen.paths.taskpath import TaskPath
+from rapidgen.robot.spec import load_robot
+from rapidgen.robot.tooldata import default_tool, parse_tooldata
 
 
 @pytest.fixture(scope="module")

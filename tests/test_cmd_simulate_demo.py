@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rapidgen.cli import main
-from rapidgen.pipeline import read_joint_log
-from rapidgen.simulate import read_strategy_csv
+from rapidgen.cli.main import main
+from rapidgen.sim.programs import read_joint_log
+from rapidgen.sim.simulate import read_strategy_csv
 
 
 @pytest.fixture(scope="module")
@@ -50,8 +50,8 @@ def test_demo_executed_program_matches_simulation(demo_dir: Path) -> None:
     summary = json.loads((demo_dir / "summary.json").read_text())
     log = read_joint_log(demo_dir / "joints.csv")
     # Independent check of the log's manipulability: |det J| at the logged joints.
-    from rapidgen import kinematics
-    from rapidgen.robot import load_robot
+    from rapidgen.robot import kinematics
+    from rapidgen.robot.spec import load_robot
 
     robot = load_robot()
     q = np.radians(np.column_stack([log[f"j{i}"] for i in range(1, 7)]))

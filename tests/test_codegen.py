@@ -15,14 +15,15 @@ from typing import Any
 import numpy as np
 import pytest
 
-from rapidgen import codegen
 from rapidgen.errors import UserError
-from rapidgen.kinematics import fk_tcp, within_limits
-from rapidgen.model import apply_model, load_model, model_from_dict
-from rapidgen.paths import TaskPath, load_path
-from rapidgen.robot import load_robot
-from rapidgen.rotations import matrix_from_quaternion, quaternion_angle
-from rapidgen.tooldata import parse_tooldata
+from rapidgen.fit.modelfile import apply_model, load_model, model_from_dict
+from rapidgen.paths.load import load_path
+from rapidgen.paths.taskpath import TaskPath
+from rapidgen.rapid import codegen, templates
+from rapidgen.robot.kinematics import fk_tcp, within_limits
+from rapidgen.robot.rotations import matrix_from_quaternion, quaternion_angle
+from rapidgen.robot.spec import load_robot
+from rapidgen.robot.tooldata import parse_tooldata
 
 GOLDEN = Path(__file__).parent / "golden"
 ROBTARGET_RE = re.compile(
@@ -59,7 +60,7 @@ def robtargets(text: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def test_environment_is_strict_and_keeps_text_as_written() -> None:
-    env = codegen.make_environment()
+    env = templates.make_environment()
     with pytest.raises(Exception, match="undefined"):
         env.from_string("{{ missing }}").render()
     assert env.from_string("{% if x %}\n  a <b> & c\n{% endif %}\n").render(x=True) == \
@@ -68,7 +69,7 @@ def test_environment_is_strict_and_keeps_text_as_written() -> None:
 
 
 def test_templates_are_found() -> None:
-    d = codegen._templates_dir()
+    d = templates.templates_dir()
     for name in ("redundancy.mod.j2", "paint_program.mod.j2", "paint_program_baked.mod.j2",
                  "paint_segment.mod.j2"):
         assert (d / name).is_file()
@@ -97,7 +98,7 @@ def test_model_hash_is_the_canonical_json_of_the_file(model_doc: dict[str, Any],
 
     # A model read back from the file hashes like the file's own canonical JSON, with the
     # fields save_model writes.
-    from rapidgen.model import dumps_model
+    from rapidgen.fit.modelfile import dumps_model
 
     doc = json.loads(dumps_model(model))
     want = hashlib.sha256(json.dumps(doc, sort_keys=True, separators=(",", ":"),
@@ -173,7 +174,7 @@ def test_stationary_model_tool_is_refused(model_doc: dict[str, Any]) -> None:
 
 
 def random_in_domain_poses(model: Any, n: int, seed: int) -> np.ndarray:
-    from rapidgen.rotations import matrix_from_zyz
+    from rapidgen.robot.rotations import matrix_from_zyz
 
     rng = np.random.default_rng(seed)
     s = rng.uniform(model.domain_min, model.domain_max, size=(n, 5))
@@ -192,7 +193,7 @@ def test_offline_rewrite_equals_the_models_own(model: Any) -> None:
     # Position and spray axis (the TCP's z axis) unchanged; phi of the result is -p(s).
     assert np.array_equal(T_new[:, :3, 3], T[:, :3, 3])
     assert np.max(np.abs(T_new[:, :3, 2] - T[:, :3, 2])) < 1e-12
-    from rapidgen.rotations import zyz_from_matrix
+    from rapidgen.robot.rotations import zyz_from_matrix
 
     e = zyz_from_matrix(T_new[:, :3, :3])
     d = np.angle(np.exp(1j * (e[:, 2] + model.p(s))))
@@ -206,7 +207,7 @@ def test_psi_is_taken_in_the_turn_of_the_domain(model_doc: dict[str, Any]) -> No
     doc["domain"]["min"][3], doc["domain"]["max"][3] = np.radians(170), np.radians(190)
     doc["normalisation"]["center"][3] = np.radians(180)
     m = model_from_dict(doc)
-    from rapidgen.rotations import matrix_from_zyz
+    from rapidgen.robot.rotations import matrix_from_zyz
 
     T = np.eye(4)[None].copy()
     T[0, :3, :3] = matrix_from_zyz([np.radians(-179), 1.5, 0.2])
@@ -284,7 +285,7 @@ def test_baked_program_holds_the_rewritten_orientations(model: Any, path: TaskPa
 
 
 def _quat(T: np.ndarray) -> np.ndarray:
-    from rapidgen.rotations import quaternion_from_matrix
+    from rapidgen.robot.rotations import quaternion_from_matrix
 
     return quaternion_from_matrix(T[:, :3, :3])
 
@@ -297,7 +298,7 @@ def test_work_object_frames_are_applied_to_the_robtargets(model_doc: dict[str, A
     m = model_from_dict(doc)
     text = codegen.render_program(m, path)[0].text
     p, q, _ = robtargets(text)
-    from rapidgen.tooldata import parse_wobjdata
+    from rapidgen.robot.tooldata import parse_wobjdata
 
     W = parse_wobjdata(doc["wobj"]["wobjdata"]).frame()
     T_obj = np.linalg.inv(W) @ path.matrices()
@@ -384,7 +385,7 @@ def test_generate_returns_redundancy_then_program(model: Any, path: TaskPath) ->
 
 
 def _cli(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    from rapidgen.cli import main
+    from rapidgen.cli.main import main
 
     rc = main(args)
     out = capsys.readouterr()

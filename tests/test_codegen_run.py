@@ -20,11 +20,12 @@ from rapidinterp.api import RapidProgram, load_sources
 from rapidinterp.controller import RecordingController
 from rapidinterp.errors import RapidError
 
-from rapidgen import codegen
-from rapidgen.basis import Normalisation, candidate_terms
-from rapidgen.model import Model, load_model, model_from_dict, wrap_psi
-from rapidgen.paths import TaskPath, load_path
-from rapidgen.rotations import (
+from rapidgen.fit.basis import Normalisation, candidate_terms
+from rapidgen.fit.modelfile import Model, load_model, model_from_dict, wrap_psi
+from rapidgen.paths.load import load_path
+from rapidgen.paths.taskpath import TaskPath
+from rapidgen.rapid import codegen
+from rapidgen.robot.rotations import (
     matrix_from_quaternion,
     matrix_from_zyz,
     quaternion_angle,
@@ -33,7 +34,7 @@ from rapidgen.rotations import (
     rotation_angle,
     zyz_from_matrix,
 )
-from rapidgen.tooldata import parse_tooldata, parse_wobjdata
+from rapidgen.robot.tooldata import parse_tooldata, parse_wobjdata
 
 GOLDEN = Path(__file__).parent / "golden"
 N = 10_000
@@ -175,7 +176,7 @@ def narrow_model(base: Model) -> Model:
     """A flat panel seen at theta = 64 deg, psi = 170 deg: theta and psi span 0.2 deg (the
     fit's scale floor is 0.1 deg), strong Fourier terms. Rounding a centre to one float32
     would cost 4e-5 in u here and more than 0.01 deg in p."""
-    from rapidgen.basis import Term
+    from rapidgen.fit.basis import Term
 
     lo = np.array([0.50, -0.10, 0.60, math.radians(169.8713), math.radians(63.9137)])
     hi = lo + np.array([0.1, 0.2, 0.1, math.radians(0.2), math.radians(0.2)])
@@ -215,7 +216,7 @@ def test_p_equals_python_on_10000_inputs(model: Model, which: str) -> None:
 @st.composite
 def random_models(draw: st.DrawFn) -> Model:
     """Models of 1 to 12 random terms over random boxes (psi ranges across +-180 included)."""
-    from rapidgen.basis import Term
+    from rapidgen.fit.basis import Term
 
     n = draw(st.integers(1, 12))
     factor = st.one_of(st.just(("one", 0.0)),
@@ -564,7 +565,7 @@ def test_check_stops_before_any_move_when_a_target_is_outside_the_loaded_model(
 ], ids=["online", "baked", "split"])
 def test_program_reaches_every_target_on_the_irb140_controller_model(
         model: Model, path: TaskPath, opts: codegen.ProgramOptions) -> None:
-    controller = pytest.importorskip("rapidgen.controller")
+    controller = pytest.importorskip("rapidgen.sim.controller")
     ctrl = controller.IRB140Controller()
     prog = load(codegen.generate(model, "model.json", path, opts), bench=False, controller=ctrl)
     assert prog.run("main").how == "end"   # ConfL \On: every target's confdata was right
@@ -587,9 +588,9 @@ def test_program_reaches_every_target_on_the_irb140_controller_model(
 def test_end_to_end_fit_generate_run_on_the_car_door(tmp_path: Path,
                                                      capsys: pytest.CaptureFixture[str]) -> None:
     """rapidgen fit -> rapidgen generate -> the program on the IRB 140 model, with a real fit."""
-    controller = pytest.importorskip("rapidgen.controller")
-    from rapidgen.cli import main
-    from rapidgen.paths import car_door_path
+    controller = pytest.importorskip("rapidgen.sim.controller")
+    from rapidgen.cli.main import main
+    from rapidgen.paths.cardoor import car_door_path
 
     model_file = tmp_path / "model.json"
     assert main(["fit", "--samples", "600", "--seed", "2", "-q", "-o", str(model_file)]) == 0

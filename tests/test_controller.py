@@ -24,11 +24,11 @@ from rapidinterp.controller import (
 )
 from rapidinterp.errors import ControllerError, Pos, RapidRuntimeError
 
-from rapidgen import kinematics
-from rapidgen.controller import LOG_COLUMNS, IRB140Controller
-from rapidgen.robot import load_robot
-from rapidgen.rotations import quaternion_from_matrix
-from rapidgen.runner import run_program, run_sources
+from rapidgen.robot import kinematics
+from rapidgen.robot.rotations import quaternion_from_matrix
+from rapidgen.robot.spec import load_robot
+from rapidgen.sim.controller import LOG_COLUMNS, IRB140Controller
+from rapidgen.sim.runner import run_program, run_sources
 
 ROBOT = load_robot("irb140")
 POS = Pos("<test>", 1, 1)
@@ -548,7 +548,7 @@ def test_error_handler_can_catch_a_reach_error() -> None:
 
 # ---- rapidgen run ------------------------------------------------------------------------------
 def test_cli_run_with_log(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from rapidgen.cli import main
+    from rapidgen.cli.main import main
 
     mod = tmp_path / "prog.mod"
     mod.write_text(program(HOME_ABSJ + "    MoveL Offs(CRobT(\\Tool:=tool0), 0, 0, -40), v100,"
@@ -566,7 +566,7 @@ def test_cli_run_with_log(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
 
 
 def test_cli_run_error_writes_no_log(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from rapidgen.cli import main
+    from rapidgen.cli.main import main
 
     mod = tmp_path / "bad.mod"
     src = program(HOME_ABSJ + f"    MoveAbsJ [[0,0,0,0,121,0],{EXT}], v100, fine, tool0;\n")

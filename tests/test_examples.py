@@ -9,8 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from rapidgen.paths import car_door_path, load_path
-from rapidgen.tooldata import parse_tooldata
+from rapidgen.paths.cardoor import car_door_path
+from rapidgen.paths.load import load_path
+from rapidgen.robot.tooldata import parse_tooldata
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 

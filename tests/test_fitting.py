@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from rapidgen import fitting
-from rapidgen.basis import (
+from rapidgen.fit import fitting
+from rapidgen.fit.basis import (
     Normalisation,
     Term,
     candidate_terms,

@@ -19,10 +19,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from rapidgen import kinematics as kin
-from rapidgen import rotations as ro
-from rapidgen.robot import Robot, load_robot
-from rapidgen.tooldata import default_tool
+from rapidgen.robot import kinematics as kin
+from rapidgen.robot import rotations as ro
+from rapidgen.robot.spec import Robot, load_robot
+from rapidgen.robot.tooldata import default_tool
 
 ROBOT = load_robot("irb140")
 DEG = np.pi / 180.0

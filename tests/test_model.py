@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rapidgen.basis import Normalisation, Term
 from rapidgen.errors import UserError
-from rapidgen.model import (
+from rapidgen.fit.basis import Normalisation, Term
+from rapidgen.fit.modelfile import (
     SCHEMA,
     Model,
     apply_model,
@@ -21,8 +21,8 @@ from rapidgen.model import (
     save_model,
     task_of_pose,
 )
-from rapidgen.rotations import matrix_from_zyz, quaternion_from_matrix, zyz_from_matrix
-from rapidgen.tooldata import DEFAULT_TOOLDATA
+from rapidgen.robot.rotations import matrix_from_zyz, quaternion_from_matrix, zyz_from_matrix
+from rapidgen.robot.tooldata import DEFAULT_TOOLDATA
 
 
 def _model(task_R: np.ndarray | None = None) -> Model:

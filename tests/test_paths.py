@@ -9,22 +9,10 @@ import numpy as np
 import pytest
 
 from rapidgen.errors import UserError
-from rapidgen.paths import (
-    DOOR_V,
-    DOOR_Y,
-    KY,
-    KZ,
-    PASS_V,
-    TILT,
-    X0,
-    ZC,
-    car_door_path,
-    load_path,
-    parse_path_csv,
-    path_to_csv,
-    write_path_csv,
-)
-from rapidgen.rotations import matrix_from_quaternion
+from rapidgen.paths.cardoor import DOOR_V, DOOR_Y, KY, KZ, PASS_V, TILT, X0, ZC, car_door_path
+from rapidgen.paths.csvfile import parse_path_csv, path_to_csv, write_path_csv
+from rapidgen.paths.load import load_path
+from rapidgen.robot.rotations import matrix_from_quaternion
 
 
 def _panel_coordinates(p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -169,7 +157,7 @@ def test_rapid_data_module_without_moves_gives_declaration_order() -> None:
         "  CONST robtarget b := [[1,2,3],[1,0,0,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]];\n"
         "  CONST robtarget a := [[4,5,-6],[0,1,0,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]];\n"
         "ENDMODULE\n")
-    from rapidgen.rapidpath import path_from_rapid
+    from rapidgen.paths.rapidmodule import path_from_rapid
 
     p = path_from_rapid(text, "data.mod")
     assert p.target_names == ["b", "a"]
@@ -187,7 +175,7 @@ def test_rapid_data_module_without_moves_gives_declaration_order() -> None:
     ],
 )
 def test_rapid_path_errors_have_positions(body: str, line: int, col: int, words: str) -> None:
-    from rapidgen.rapidpath import path_from_rapid
+    from rapidgen.paths.rapidmodule import path_from_rapid
 
     with pytest.raises(UserError) as exc:
         path_from_rapid("MODULE M\n" + body + "ENDMODULE\n", "m.mod")

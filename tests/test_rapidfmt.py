@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from rapidinterp.reserved import RESERVED_WORDS
 
 from rapidgen.errors import UserError
-from rapidgen.rapidfmt import (
+from rapidgen.rapid.formatting import (
     UNUSED_EXTAX,
     check_identifier,
     check_unique,

@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from rapidgen import reference as ref
-from rapidgen.paths import car_door_path
-from rapidgen.paths_extra import hood_path, side_path
-from rapidgen.robot import load_robot
-from rapidgen.task import Task, choose_task_frame
-from rapidgen.tooldata import default_tool
+from rapidgen.fit import reference as ref
+from rapidgen.fit.task import Task, choose_task_frame
+from rapidgen.paths.cardoor import car_door_path
+from rapidgen.paths.panels import hood_path, side_path
+from rapidgen.robot.spec import load_robot
+from rapidgen.robot.tooldata import default_tool
 
 ROBOT = load_robot()
 TOOL = default_tool().tframe

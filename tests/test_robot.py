@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from rapidgen.errors import UserError
-from rapidgen.robot import load_robot
+from rapidgen.robot.spec import load_robot
 
-DATA = Path(__file__).resolve().parents[1] / "rapidgen" / "robots" / "irb140.json"
+DATA = Path(__file__).resolve().parents[1] / "rapidgen" / "robot" / "data" / "irb140.json"
 
 
 def test_irb140_values_in_si_units() -> None:

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from rapidgen import rotations as ro
+from rapidgen.robot import rotations as ro
 
 RNG = np.random.default_rng(20261214)
 

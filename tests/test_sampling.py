@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from rapidgen import reference as ref
-from rapidgen import sampling
-from rapidgen.paths import car_door_path
-from rapidgen.robot import load_robot
-from rapidgen.task import Task
-from rapidgen.tooldata import default_tool
+from rapidgen.fit import reference as ref
+from rapidgen.fit import sampling
+from rapidgen.fit.task import Task
+from rapidgen.paths.cardoor import car_door_path
+from rapidgen.robot.spec import load_robot
+from rapidgen.robot.tooldata import default_tool
 
 ROBOT = load_robot()
 TOOL = default_tool().tframe

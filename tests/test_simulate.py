@@ -9,24 +9,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rapidgen import kinematics
-from rapidgen.basis import Normalisation, Term
-from rapidgen.model import Model
-from rapidgen.paths import car_door_path
-from rapidgen.robot import load_robot
-from rapidgen.rotations import (
+from rapidgen.fit.basis import Normalisation, Term
+from rapidgen.fit.modelfile import Model
+from rapidgen.paths.cardoor import car_door_path
+from rapidgen.robot import kinematics
+from rapidgen.robot.rotations import (
     matrix_from_quaternion,
     matrix_from_zyz,
     quaternion_from_matrix,
     quaternion_slerp,
 )
-from rapidgen.simulate import (
-    STRATEGIES,
-    read_strategy_csv,
-    simulate,
-    strategy_csv,
-)
-from rapidgen.tooldata import DEFAULT_TOOLDATA, parse_tooldata
+from rapidgen.robot.spec import load_robot
+from rapidgen.robot.tooldata import DEFAULT_TOOLDATA, parse_tooldata
+from rapidgen.sim.simulate import STRATEGIES, read_strategy_csv, simulate, strategy_csv
 
 
 def _model(phi_const: float = 1.9, cfx: int = 0) -> Model:
@@ -91,7 +86,7 @@ def test_family_maximum_is_a_local_maximum_and_global_is_not_lower(sim) -> None:
     fam = sim.results["family_max"]
     glob = sim.results["global_max"]
     both = fam.feasible & glob.feasible
-    from rapidgen.simulate import task_for_model
+    from rapidgen.sim.simulate import task_for_model
 
     task = task_for_model(sim.model, sim.robot)
     cfx = int(sim.model.branch["cfx"])
@@ -138,7 +133,7 @@ def test_infeasible_phi0_is_reported_not_plotted_as_zero(sim) -> None:  # type: 
 
 
 def test_plots_are_written_and_non_empty(sim, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
-    from rapidgen.simulate import plot_all
+    from rapidgen.sim.plots import plot_all
 
     out = plot_all(sim, tmp_path, door=True)
     assert set(out) == {"manipulability", "joint_speed", "axis_speeds", "ellipsoids"}

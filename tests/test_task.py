@@ -7,19 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from rapidgen import kinematics
 from rapidgen.errors import UserError
-from rapidgen.paths import car_door_path
-from rapidgen.paths_extra import hood_path
-from rapidgen.robot import load_robot
-from rapidgen.rotations import matrix_from_zyz, zyz_from_matrix
-from rapidgen.task import (
-    Task,
-    check_tool_redundancy,
-    choose_task_frame,
-    spray_axis_on_axis6,
-)
-from rapidgen.tooldata import default_tool
+from rapidgen.fit.task import Task, check_tool_redundancy, choose_task_frame, spray_axis_on_axis6
+from rapidgen.paths.cardoor import car_door_path
+from rapidgen.paths.panels import hood_path
+from rapidgen.robot import kinematics
+from rapidgen.robot.rotations import matrix_from_zyz, zyz_from_matrix
+from rapidgen.robot.spec import load_robot
+from rapidgen.robot.tooldata import default_tool
 
 ROBOT = load_robot()
 TOOL = default_tool().tframe

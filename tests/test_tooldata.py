@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rapidgen.errors import UserError
-from rapidgen.tooldata import DEFAULT_TOOLDATA, default_tool, parse_tooldata, parse_wobjdata
+from rapidgen.robot.tooldata import DEFAULT_TOOLDATA, default_tool, parse_tooldata, parse_wobjdata
 
 TOOL0 = "[TRUE,[[0,0,0],[1,0,0,0]],[0.001,[0,0,0.001],[1,0,0,0],0,0,0]]"
 

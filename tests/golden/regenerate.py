@@ -20,9 +20,9 @@ HERE = Path(__file__).resolve().parent
 
 def golden_modules() -> dict[str, str]:
     """File name -> text of every golden module, generated from the fixture."""
-    from rapidgen import codegen
-    from rapidgen.model import load_model
-    from rapidgen.paths import load_path
+    from rapidgen.fit.modelfile import load_model
+    from rapidgen.paths.load import load_path
+    from rapidgen.rapid import codegen
 
     model = load_model(HERE / "model.json")
     path = load_path(HERE / "path.csv")

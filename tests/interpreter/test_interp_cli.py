@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from rapidgen.cli import main
+from rapidgen.cli.main import main
 
 PROGRAMS = Path(__file__).parent / "programs"
 

@@ -1,0 +1,47 @@
+"""``rapidgen demo [-o DIR]``: the whole pipeline on the built-in car-door S path.
+
+The work is :func:`rapidgen.sim.demo.run_demo`; this module parses the options and prints the
+fit report, the summary table and the files written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from rapidgen.cli.common import summary_table
+from rapidgen.fit.pathfit import format_report
+from rapidgen.sim.demo import run_demo
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``rapidgen demo``."""
+    parser.add_argument("-o", "--output", default="rapidgen-demo", metavar="DIR",
+                        help="directory for modules, logs and plots (default: rapidgen-demo)")
+    parser.add_argument("--samples", type=int, default=5000, metavar="N",
+                        help="Monte Carlo samples of the fit (default 5000)")
+    parser.add_argument("-q", "--quiet", action="store_true", help="print the summary only")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the pipeline; print the summary and the files written."""
+    from rich.console import Console
+
+    console = Console(stderr=True, quiet=args.quiet)
+    t_start = time.perf_counter()
+    out = Path(args.output)
+    with console.status("running the pipeline on the car door"):
+        rep = run_demo(out, samples=args.samples, quiet=args.quiet, log=console.log)
+    if not args.quiet:
+        print(format_report(rep.fit, str(rep.model_file)))
+    print(summary_table(rep.rows,
+                        "rapidgen demo: the car-door S path (IRB 140, assumed spray gun)"))
+    for w in rep.fit.model.errors.get("warnings", []):
+        sys.stderr.write(f"rapidgen demo: warning: {w}\n")
+    print(f"finished in {time.perf_counter() - t_start:.1f} s; wrote {len(rep.written)} files "
+          f"in {out}/:")
+    for f in sorted(set(rep.written)):
+        print(f"  {f}")
+    return 0

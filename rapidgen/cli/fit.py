@@ -1,0 +1,95 @@
+"""``rapidgen fit``: sample optimal configurations along a path and fit phi = -p(s).
+
+The work is :func:`rapidgen.fit.pathfit.fit_model`; this module parses the options, calls it,
+writes the model and prints the report. CLI values about poses are mm and deg.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+from rapidgen.errors import UserError
+from rapidgen.fit.fitting import DEFAULT_MAX_TERMS, DEFAULT_TARGET_RMS_DEG
+from rapidgen.fit.modelfile import save_model
+from rapidgen.fit.pathfit import (
+    DEFAULT_SAMPLES,
+    DEFAULT_STEPS,
+    WEIGHTINGS,
+    fit_model,
+    format_report,
+)
+from rapidgen.fit.task import DEFAULT_LIMIT_MARGIN
+from rapidgen.paths.cardoor import car_door_path
+from rapidgen.paths.load import load_path
+from rapidgen.robot.spec import load_robot
+from rapidgen.robot.tooldata import DEFAULT_TOOLDATA, read_tool_argument
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``rapidgen fit``."""
+    parser.add_argument("--path", metavar="FILE",
+                        help="path file: CSV (x,y,z,q1..q4[,t], mm) or a RAPID module with "
+                             "robtargets (default: the built-in car-door S path)")
+    parser.add_argument("--tool", metavar="TOOLDATA",
+                        help="tooldata literal in RAPID syntax, or a file holding one "
+                             f"(default: the assumed spray gun {DEFAULT_TOOLDATA})")
+    parser.add_argument("--robot", default="irb140", metavar="NAME|FILE",
+                        help="robot data file or built-in name (default: irb140)")
+    parser.add_argument("--samples", type=int, default=DEFAULT_SAMPLES, metavar="N",
+                        help=f"Monte Carlo samples (default {DEFAULT_SAMPLES})")
+    parser.add_argument("--seed", type=int, default=1, metavar="N",
+                        help="random seed; the same seed gives the same model (default 1)")
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--terms", type=int, metavar="K",
+                       help=f"number of basis functions to keep (1..{DEFAULT_MAX_TERMS * 4})")
+    group.add_argument("--rms", type=float, metavar="DEG",
+                       help=f"add terms until the RMS error on the fitted samples is at most "
+                            f"DEG degrees (at most "
+                            f"{DEFAULT_MAX_TERMS} terms; default target "
+                            f"{DEFAULT_TARGET_RMS_DEG:g} deg)")
+    parser.add_argument("--steps", type=int, default=DEFAULT_STEPS, metavar="T",
+                        help=f"hit-and-run moves per chain (default {DEFAULT_STEPS})")
+    parser.add_argument("--limit-margin", type=float, default=math.degrees(DEFAULT_LIMIT_MARGIN),
+                        metavar="DEG", help="scale m of the axis-range factor tanh^2(d/m) of the "
+                        "criterion, d the distance to the range end (default 5 deg)")
+    parser.add_argument("--weight", choices=WEIGHTINGS, default="none",
+                        help="least-squares weights: none (the paper's eq. 12), curvature of "
+                             "U(phi) at each sample, or loss (reweighted on the criterion "
+                             "actually lost); default none")
+    parser.add_argument("-o", "--output", default="model.json", metavar="FILE",
+                        help="model file to write (default model.json)")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no report, no progress bar")
+
+
+def _check_options(args: argparse.Namespace) -> None:
+    if not 50 <= args.samples <= 1_000_000:
+        raise UserError(f"--samples {args.samples} is out of range (50..1000000)")
+    if args.terms is not None and not 1 <= args.terms <= 4 * DEFAULT_MAX_TERMS:
+        raise UserError(f"--terms {args.terms} is out of range (1..{4 * DEFAULT_MAX_TERMS})")
+    if args.rms is not None and not (math.isfinite(args.rms) and args.rms > 0):
+        raise UserError(f"--rms {args.rms} must be a positive number of degrees")
+    if not 1 <= args.steps <= 1000:
+        raise UserError(f"--steps {args.steps} is out of range (1..1000)")
+    if not (math.isfinite(args.limit_margin) and 0 < args.limit_margin <= 45):
+        raise UserError(f"--limit-margin {args.limit_margin} is out of range (0..45 deg]")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Fit and write the model; print a report unless ``--quiet``."""
+    _check_options(args)
+    path = car_door_path() if args.path is None else load_path(args.path)
+    tool = read_tool_argument(args.tool)
+    robot = load_robot(args.robot)
+    progress = None if not args.quiet else False
+    out = fit_model(path, tool, robot, robot_file=str(args.robot), samples=args.samples,
+                    seed=args.seed, terms=args.terms, rms_deg=args.rms, steps=args.steps,
+                    limit_margin=math.radians(args.limit_margin), progress=progress,
+                    weighting=args.weight)
+    save_model(out.model, args.output)
+    if not args.quiet:
+        print(format_report(out, args.output))
+    for w in out.model.errors["warnings"]:
+        sys.stderr.write(f"rapidgen fit: warning: {w}\n")
+    return 0

@@ -1,0 +1,86 @@
+"""The ``rapidgen`` command line.
+
+Each subcommand lives in its own module ``rapidgen.cli.<name>`` with two functions:
+``add_arguments(parser)`` and ``run(args) -> int``. Errors the user caused are
+:class:`rapidgen.errors.UserError` (or an interpreter error with a ``format()`` method) and are
+printed as ``FILE:LINE:COL: error: ...`` with a non-zero exit, never as a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from rapidgen import __version__
+from rapidgen.errors import UserError
+
+# name -> one-line help. The module rapidgen.cli.<name> implements it.
+COMMANDS: dict[str, str] = {
+    "demo": "run the whole pipeline on the built-in car-door path and summarise it",
+    "fit": "sample optimal configurations along a path and fit phi = -p(s) (model file)",
+    "generate": "write the RAPID modules for a model: p(s), RedTarget and a painting program",
+    "run": "interpret RAPID modules: TPWrite to stdout, motion through the controller model",
+    "check": "parse and check RAPID modules without running them (names, types, arguments)",
+    "simulate": "compare phi = 0, the fit and the per-point maximum along a path (CSV, PNG)",
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports bad options in the same ``error:`` form as everything else."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.exit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The top-level parser with every subcommand registered."""
+    parser = _Parser(
+        prog="rapidgen",
+        description=(
+            "Fit the free rotation of a spray gun about its axis for an ABB robot and emit it "
+            "as RAPID code. Poses at the RAPID boundary are in mm and degrees."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"rapidgen {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name, help_text in COMMANDS.items():
+        module = importlib.import_module(f"rapidgen.cli.{name}")
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        module.add_arguments(p)
+        p.set_defaults(_run=module.run)
+    return parser
+
+
+def _format_foreign_error(exc: Exception) -> str | None:
+    """Interpreter errors carry their own ``format()``; the CLI only prints them."""
+    fmt = getattr(exc, "format", None)
+    if callable(fmt) and type(exc).__module__.startswith("rapidinterp"):
+        return str(fmt())
+    return None
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``rapidgen`` script; returns the process exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "command", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args._run(args))
+    except UserError as exc:
+        sys.stderr.write(exc.format() + "\n")
+        return 1
+    except KeyboardInterrupt:
+        sys.stderr.write("rapidgen: interrupted\n")
+        return 130
+    except Exception as exc:
+        text = _format_foreign_error(exc)
+        if text is None:
+            raise
+        sys.stderr.write(text + "\n")
+        return 1

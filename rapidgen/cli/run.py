@@ -1,0 +1,80 @@
+"""``rapidgen run FILE.mod [MORE.mod ...] [--entry main] [--log joints.csv]``.
+
+Loads the modules, checks them (names, types, argument lists) and runs PROC ``--entry``. Each
+TPWrite prints one line on stdout as it happens; ErrWrite messages go to stderr. Exit 0 when
+the program ends (normally, by EXIT or by Stop), 1 on a RAPID error, printed as
+``FILE:LINE:COL: error: ...`` with the source line and a caret.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from rapidinterp.api import load_files
+from rapidinterp.controller import Controller
+from rapidinterp.errors import RapidError
+from rapidinterp.evaluator import DEFAULT_STEP_BUDGET
+
+from rapidgen.errors import SourcePos, UserError
+from rapidgen.sim.controller import IRB140Controller
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``rapidgen run``."""
+    parser.add_argument("files", nargs="+", metavar="FILE.mod", help="RAPID modules to load")
+    parser.add_argument("--entry", default="main", metavar="PROC",
+                        help="the PROC to run (default: main)")
+    parser.add_argument("--log", metavar="joints.csv", default=None,
+                        help="write one row per controller interpolation step: t,j1..j6 (deg), "
+                             "x,y,z (mm), q1..q4, manipulability")
+    parser.add_argument("--max-steps", type=int, default=DEFAULT_STEP_BUDGET, metavar="N",
+                        help="stop after N loop iterations and calls, to end endless loops "
+                             f"(default: {DEFAULT_STEP_BUDGET})")
+
+
+def make_controller(args: argparse.Namespace) -> Controller:
+    """The controller behind the motion instructions: the IRB 140 controller model
+    (:class:`rapidgen.controller.IRB140Controller`, 4 ms interpolation, start at the robot
+    file's home), which keeps the joint log that ``--log`` writes."""
+    return IRB140Controller(log=args.log is not None)
+
+
+def _write_log(args: argparse.Namespace, controller: Controller) -> None:
+    """``--log``: the joint log as CSV (written only after a successful run), and the
+    controller's warnings (RobotWare-style events such as 50024) on stderr."""
+    if not isinstance(controller, IRB140Controller):
+        return
+    for pos, message in controller.warnings:
+        sys.stderr.write(f"{pos}: warning: {message}\n")
+    if args.log is not None:
+        try:
+            controller.joint_log().write_csv(args.log)
+        except OSError as exc:
+            raise UserError(f"cannot write the joint log: {exc.strerror}",
+                            SourcePos(file=str(args.log))) from None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load, check and run; return the exit code."""
+    if args.max_steps < 1:
+        raise UserError(f"--max-steps must be at least 1, got {args.max_steps}")
+    controller = make_controller(args)
+
+    def out(line: str) -> None:
+        sys.stdout.write(line + "\n")
+        sys.stdout.flush()
+
+    try:
+        prog = load_files(args.files, controller=controller, output=out,
+                          step_budget=args.max_steps)
+        result = prog.run(args.entry)
+    except RapidError as exc:
+        sys.stdout.flush()
+        sys.stderr.write(exc.format() + "\n")
+        return 1
+    for level, header, lines, pos in result.events:
+        text = " | ".join(lines)
+        sys.stderr.write(f"{pos}: ErrWrite {level}: {header}: {text}\n")
+    _write_log(args, controller)
+    return 0

@@ -1,0 +1,54 @@
+"""``rapidgen simulate``: the paper's comparison along a path, as CSV files and PNG plots.
+
+    rapidgen simulate --model model.json [--path FILE] [-o DIR] [--dt 0.004]
+                      [--speed MM_S] [--log joints.csv | --no-execute]
+
+Writes ``phi0.csv``, ``fit.csv``, ``family_max.csv``, ``global_max.csv`` (one per strategy, see
+:mod:`rapidgen.simulate` for the columns and units), ``summary.json`` and the plots
+``manipulability.png``, ``joint_speed.png``, ``axis_speeds.png``, ``ellipsoids.png`` and, when
+the generated program was executed, ``executed.png`` with ``joints.csv`` (the controller log).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from rapidgen.cli.common import summary_table
+from rapidgen.sim.programs import run_simulation
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``rapidgen simulate``."""
+    parser.add_argument("--model", required=True, metavar="MODEL.json",
+                        help="model file written by 'rapidgen fit'")
+    parser.add_argument("--path", metavar="FILE",
+                        help="path CSV (mm) or RAPID module; default: the built-in car door")
+    parser.add_argument("-o", "--output", default="rapidgen-simulate", metavar="DIR",
+                        help="output directory (default: rapidgen-simulate)")
+    parser.add_argument("--dt", type=float, default=4.0, metavar="MS",
+                        help="interpolation period in ms (default 4, the controller's)")
+    parser.add_argument("--speed", type=float, default=250.0, metavar="MM_S",
+                        help="TCP speed in mm/s for a path without times (default 250)")
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--log", metavar="JOINTS.csv",
+                       help="an existing joint log of the program run ('rapidgen run --log') "
+                            "to compare with, instead of running the generated program")
+    group.add_argument("--no-execute", action="store_true",
+                       help="skip the executed-vs-simulated comparison (Fig. 10)")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``rapidgen simulate``; prints the summary table and the files written."""
+    out = Path(args.output)
+    report = run_simulation(args.model, args.path, out, args.dt, args.speed, args.log,
+                            execute=not args.no_execute)
+    rows = report["rows"]
+    assert isinstance(rows, list)
+    print(summary_table(rows, "rapidgen simulate: phi = 0 vs fit vs maximum"))
+    files = report["files"]
+    assert isinstance(files, list)
+    print(f"wrote {len(files)} files to {out}/:")
+    for f in files:
+        print(f"  {f}")
+    return 0

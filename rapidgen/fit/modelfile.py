@@ -1,0 +1,342 @@
+"""The fitted redundancy model: phi = -p(s), its JSON file (schema ``rapidgen.model/1``).
+
+The file format is the contract of ``docs/model-format.md``: written by :func:`save_model`,
+read by :func:`load_model` (which refuses a schema it does not know and names the file and
+field of anything malformed), rendered into RAPID by the code generator. Evaluation here is
+batched: any leading shape.
+
+Units: s = (x, y, z, psi, theta) with x, y, z in metres (robot base frame) and psi, theta in
+radians, measured in the model's task frame; p and phi in radians.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from rapidgen import __version__
+from rapidgen.errors import SourcePos, UserError
+from rapidgen.fileio import atomic_write_text
+from rapidgen.fit.basis import FACTOR_KINDS, Normalisation, Term, design_matrix
+
+FloatArray = NDArray[np.float64]
+
+SCHEMA = "rapidgen.model/1"
+
+
+@dataclass
+class Model:
+    """Everything a fit produces. ``p(s)`` is ``sum_k coefs[k] * terms[k](normalise(s))``.
+
+    ``task_quaternion`` is the task frame's orientation in the robot base frame (scalar first);
+    psi, theta of s are the ZYZ angles of ``R_task^T R_tcp``. ``domain_min/max`` bound s
+    (m, rad) where the fit is valid. ``branch`` holds confdata keys cf1, cf4, cf6, cfx (cfx is
+    the IK branch the fit follows) and a description; ``family`` says which local maximum of
+    the criterion along phi was followed.
+    """
+
+    robot_name: str
+    robot_file: str
+    tooldata: str
+    task_quaternion: FloatArray
+    branch: dict[str, Any]
+    family: dict[str, Any]
+    criterion: dict[str, Any]
+    domain_min: FloatArray
+    domain_max: FloatArray
+    normalisation: Normalisation
+    terms: list[Term]
+    coefs: FloatArray
+    errors: dict[str, Any]
+    samples: int
+    seed: int | None
+    wobjdata: str | None = None
+    created: str = field(
+        default_factory=lambda: _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"))
+    rapidgen_version: str = __version__
+    report: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def task_rotation(self) -> FloatArray:
+        """R_task (3x3), the task frame in the robot base frame."""
+        return _matrix_from_quaternion(self.task_quaternion)
+
+    @property
+    def psi_mid(self) -> float:
+        """The middle of the domain's psi range (rad): psi is taken in the turn around it."""
+        return 0.5 * float(self.domain_min[3] + self.domain_max[3])
+
+    def _in_turn(self, s: FloatArray) -> FloatArray:
+        """s with psi moved by whole turns into the domain's turn (as the RAPID ``WrapPsi``)."""
+        s = np.array(s, dtype=float)
+        s[..., 3] = wrap_psi(s[..., 3], self.psi_mid)
+        return s
+
+    def p(self, s: FloatArray) -> FloatArray:
+        """p(s) in rad for s[..., 5] (m, rad, task frame), psi in any turn. phi = -p(s)."""
+        a = design_matrix(self.terms, self.normalisation.apply(self._in_turn(s)))
+        return np.asarray(a @ self.coefs, dtype=float)
+
+    def phi(self, s: FloatArray) -> FloatArray:
+        """The chosen rotation about the spray axis, phi = -p(s), rad."""
+        return -self.p(s)
+
+    def in_domain(self, s: FloatArray, tol: float = 1e-9) -> NDArray[np.bool_]:
+        """True where s[..., 5] lies in the fit's domain box (inclusive, tolerance ``tol``)."""
+        s = self._in_turn(s)
+        return np.all((s >= self.domain_min - tol) & (s <= self.domain_max + tol), axis=-1)
+
+
+def wrap_psi(psi: FloatArray, mid: float) -> FloatArray:
+    """psi (rad) moved by whole turns to the representative nearest ``mid`` (rad)."""
+    psi = np.asarray(psi, dtype=float)
+    return np.asarray(psi - 2 * math.pi * np.round((psi - mid) / (2 * math.pi)), dtype=float)
+
+
+def _matrix_from_quaternion(q: FloatArray) -> FloatArray:
+    from rapidgen.robot.rotations import matrix_from_quaternion
+    return np.asarray(matrix_from_quaternion(np.asarray(q, dtype=float)), dtype=float)
+
+
+def task_of_pose(model: Model, T_tcp: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """s[..., 5] (m, rad) and the current phi[...] (rad) of TCP poses T_tcp[..., 4, 4] (m),
+    expressed in the model's task frame."""
+    from rapidgen.robot.rotations import zyz_from_matrix
+    T_tcp = np.asarray(T_tcp, dtype=float)
+    e = zyz_from_matrix(model.task_rotation.T @ T_tcp[..., :3, :3])
+    # psi in the domain's turn, as the generated RAPID takes it (WrapPsi).
+    psi = wrap_psi(e[..., 0], model.psi_mid)
+    s = np.concatenate([T_tcp[..., :3, 3], psi[..., None], e[..., 1:2]], axis=-1)
+    return s, e[..., 2]
+
+
+def apply_model(model: Model, T_tcp: FloatArray) -> FloatArray:
+    """TCP poses with their rotation about the spray axis replaced by phi = -p(s).
+
+    Position and spray axis are kept; T_tcp[..., 4, 4] in m. This is what the generated RAPID
+    does to a robtarget's orientation.
+    """
+    from rapidgen.robot.rotations import matrix_from_zyz
+    T_tcp = np.asarray(T_tcp, dtype=float)
+    s, _ = task_of_pose(model, T_tcp)
+    e = np.stack([s[..., 3], s[..., 4], model.phi(s)], axis=-1)
+    out = T_tcp.copy()
+    out[..., :3, :3] = model.task_rotation @ matrix_from_zyz(e)
+    return out
+
+
+def _floats(v: FloatArray) -> list[float]:
+    return [float(x) for x in np.asarray(v, dtype=float).ravel()]
+
+
+def model_to_dict(model: Model) -> dict[str, Any]:
+    """The JSON document of ``docs/model-format.md``."""
+    terms = [{"powers": [int(a) for a in t.powers],
+              "psi": [t.psi[0], float(t.psi[1])],
+              "theta": [t.theta[0], float(t.theta[1])],
+              "coef": float(c)}
+             for t, c in zip(model.terms, model.coefs, strict=True)]
+    doc: dict[str, Any] = {
+        "schema": SCHEMA,
+        "rapidgen_version": model.rapidgen_version,
+        "created": model.created,
+        "robot": {"name": model.robot_name, "file": model.robot_file},
+        "tool": {"tooldata": model.tooldata},
+        "wobj": {"wobjdata": model.wobjdata},
+        "task_frame": {"quaternion": _floats(model.task_quaternion)},
+        "branch": model.branch,
+        "family": model.family,
+        "criterion": model.criterion,
+        "domain": {"min": _floats(model.domain_min), "max": _floats(model.domain_max)},
+        "normalisation": {"center": _floats(model.normalisation.center),
+                          "scale": _floats(model.normalisation.scale)},
+        "terms": terms,
+        "errors": model.errors,
+        "samples": int(model.samples),
+        "seed": model.seed,
+    }
+    if model.report:
+        doc["report"] = model.report
+    return doc
+
+
+def _jsonable(obj: Any) -> Any:
+    """numpy scalars and arrays inside the free-form dicts become plain JSON values."""
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.floating | float):
+        f = float(obj)
+        return f if math.isfinite(f) else None
+    return obj
+
+
+def dumps_model(model: Model) -> str:
+    """The model file's text (JSON, indented, trailing newline)."""
+    return json.dumps(_jsonable(model_to_dict(model)), indent=2, allow_nan=False) + "\n"
+
+
+def save_model(model: Model, path: str | os.PathLike[str]) -> None:
+    """Write the model file atomically (a failure leaves no half-written file)."""
+    atomic_write_text(path, dumps_model(model))
+
+
+class _Reader:
+    """Field access with errors that name the file and the JSON path of the bad field."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, where: str, what: str) -> UserError:
+        return UserError(f"model file: {where}: {what}", SourcePos(self.source))
+
+    def get(self, d: Any, key: str, where: str) -> Any:
+        if not isinstance(d, dict):
+            raise self.fail(where, "expected an object")
+        if key not in d:
+            raise self.fail(f"{where}.{key}" if where else key, "missing")
+        return d[key]
+
+    def vec(self, v: Any, n: int, where: str) -> FloatArray:
+        if (not isinstance(v, list) or len(v) != n
+                or not all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)):
+            raise self.fail(where, f"expected a list of {n} numbers")
+        arr = np.asarray(v, dtype=float)
+        if not np.all(np.isfinite(arr)):
+            raise self.fail(where, "numbers must be finite")
+        return arr
+
+    def text(self, v: Any, where: str, optional: bool = False) -> str | None:
+        if v is None and optional:
+            return None
+        if not isinstance(v, str):
+            raise self.fail(where, "expected a string")
+        return v
+
+    def obj(self, v: Any, where: str) -> dict[str, Any]:
+        if not isinstance(v, dict):
+            raise self.fail(where, "expected an object")
+        return v
+
+
+def _parse_factor(r: _Reader, v: Any, where: str) -> tuple[str, float]:
+    if (not isinstance(v, list) or len(v) != 2 or v[0] not in FACTOR_KINDS
+            or not isinstance(v[1], int | float) or isinstance(v[1], bool)):
+        raise r.fail(where, 'expected ["one", 0], ["cos", w] or ["sin", w]')
+    kind, w = str(v[0]), float(v[1])
+    if kind == "one" and w != 0:
+        raise r.fail(where, '"one" takes frequency 0')
+    if kind != "one" and not (math.isfinite(w) and w > 0):
+        raise r.fail(where, "frequency must be a positive number")
+    return kind, w
+
+
+def model_from_dict(doc: Any, source: str = "<model>") -> Model:
+    """Validate a parsed model document and build the :class:`Model`."""
+    r = _Reader(source)
+    if not isinstance(doc, dict):
+        raise r.fail("top level", "expected a JSON object")
+    schema = r.get(doc, "schema", "")
+    if schema != SCHEMA:
+        raise r.fail("schema", f"unknown schema {schema!r} (this rapidgen reads {SCHEMA!r})")
+    robot = r.obj(r.get(doc, "robot", ""), "robot")
+    tool = r.obj(r.get(doc, "tool", ""), "tool")
+    wobj = doc.get("wobj") or {}
+    wobjdata = r.text(wobj.get("wobjdata"), "wobj.wobjdata", optional=True) \
+        if isinstance(wobj, dict) else None
+    tq = r.vec(r.get(r.get(doc, "task_frame", ""), "quaternion", "task_frame"), 4,
+               "task_frame.quaternion")
+    if abs(np.linalg.norm(tq) - 1.0) > 1e-6:
+        raise r.fail("task_frame.quaternion", "must be a unit quaternion")
+    domain = r.obj(r.get(doc, "domain", ""), "domain")
+    dmin = r.vec(r.get(domain, "min", "domain"), 5, "domain.min")
+    dmax = r.vec(r.get(domain, "max", "domain"), 5, "domain.max")
+    if np.any(dmin > dmax):
+        raise r.fail("domain", "min exceeds max")
+    nrm = r.obj(r.get(doc, "normalisation", ""), "normalisation")
+    center = r.vec(r.get(nrm, "center", "normalisation"), 5, "normalisation.center")
+    scale = r.vec(r.get(nrm, "scale", "normalisation"), 5, "normalisation.scale")
+    if np.any(scale <= 0):
+        raise r.fail("normalisation.scale", "must be positive")
+    raw_terms = r.get(doc, "terms", "")
+    if not isinstance(raw_terms, list) or not raw_terms:
+        raise r.fail("terms", "expected a non-empty list")
+    terms: list[Term] = []
+    coefs: list[float] = []
+    for i, t in enumerate(raw_terms):
+        where = f"terms[{i}]"
+        pw = r.get(t, "powers", where)
+        if (not isinstance(pw, list) or len(pw) != 3
+                or not all(isinstance(a, int) and not isinstance(a, bool) and a >= 0 for a in pw)):
+            raise r.fail(f"{where}.powers", "expected three non-negative integers")
+        psi = _parse_factor(r, r.get(t, "psi", where), f"{where}.psi")
+        theta = _parse_factor(r, r.get(t, "theta", where), f"{where}.theta")
+        coef = r.vec([r.get(t, "coef", where)], 1, f"{where}.coef")[0]
+        terms.append(Term((pw[0], pw[1], pw[2]), psi, theta))
+        coefs.append(float(coef))
+    samples = r.get(doc, "samples", "")
+    if not isinstance(samples, int) or isinstance(samples, bool) or samples < 0:
+        raise r.fail("samples", "expected a non-negative integer")
+    seed = doc.get("seed")
+    if seed is not None and (not isinstance(seed, int) or isinstance(seed, bool)):
+        raise r.fail("seed", "expected an integer or null")
+    errors = r.obj(r.get(doc, "errors", ""), "errors")
+    # Fields this version does not know are ignored (a later writer of the same schema may add
+    # informative ones); everything the evaluation depends on is checked above.
+    report = r.obj(doc.get("report") or {}, "report")
+    return Model(
+        robot_name=str(r.text(r.get(robot, "name", "robot"), "robot.name")),
+        robot_file=str(r.text(r.get(robot, "file", "robot"), "robot.file")),
+        tooldata=str(r.text(r.get(tool, "tooldata", "tool"), "tool.tooldata")),
+        wobjdata=wobjdata,
+        task_quaternion=tq / np.linalg.norm(tq),
+        branch=r.obj(r.get(doc, "branch", ""), "branch"),
+        family=r.obj(r.get(doc, "family", ""), "family"),
+        criterion=r.obj(r.get(doc, "criterion", ""), "criterion"),
+        domain_min=dmin, domain_max=dmax,
+        normalisation=Normalisation(center=center, scale=scale),
+        terms=terms, coefs=np.asarray(coefs, dtype=float),
+        errors=errors, samples=samples, seed=seed,
+        created=str(doc.get("created", "")),
+        rapidgen_version=str(doc.get("rapidgen_version", "")),
+        report=report,
+    )
+
+
+def loads_model(text: str, source: str = "<model>") -> Model:
+    """Parse model-file text; JSON syntax errors are reported at their line and column."""
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        lines = text.splitlines()
+        src = lines[exc.lineno - 1] if 0 < exc.lineno <= len(lines) else None
+        raise UserError(f"model file is not valid JSON: {exc.msg}",
+                        SourcePos(source, exc.lineno, exc.colno, src)) from None
+    return model_from_dict(doc, source)
+
+
+def load_model(path: str | os.PathLike[str]) -> Model:
+    """Read a model file written by :func:`save_model`."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise UserError(f"cannot read model file: {exc.strerror}", SourcePos(str(p))) from None
+    except UnicodeDecodeError:
+        raise UserError("model file is not UTF-8 text", SourcePos(str(p))) from None
+    return loads_model(text, str(p))

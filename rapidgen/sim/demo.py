@@ -1,0 +1,102 @@
+"""The demo's work: the whole pipeline on the built-in car-door S path.
+
+With the default tool (the assumed spray gun, see :mod:`rapidgen.robot.tooldata`) and a fixed
+seed:
+
+1. write the path (``car_door_path.csv``, ``CarDoorPath.mod``);
+2. fit phi = -p(s) (``model.json``);
+3. generate the RAPID modules (``Redundancy.mod``, ``CarDoor.mod``; and the baked variant
+   ``baked/CarDoorBaked.mod`` that calls no function per target);
+4. run the painting program in the interpreter on the IRB 140 controller model
+   (``joints.csv``, the controller's joint log);
+5. simulate the paper's comparison: phi = 0 against the fit against the per-point maximum
+   (``phi0.csv``, ``fit.csv``, ``family_max.csv``, ``global_max.csv``, ``summary.json`` and the
+   plots ``manipulability.png``, ``joint_speed.png``, ``axis_speeds.png``, ``ellipsoids.png``,
+   ``executed.png``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from rapidgen.errors import UserError
+from rapidgen.fileio import atomic_write_files
+from rapidgen.fit.modelfile import save_model
+from rapidgen.fit.pathfit import FitOutcome, fit_model
+from rapidgen.paths.cardoor import car_door_path
+from rapidgen.paths.csvfile import path_to_csv
+from rapidgen.rapid.pathmodule import render_path_module
+from rapidgen.robot.spec import load_robot
+from rapidgen.robot.tooldata import default_tool
+from rapidgen.sim import programs
+
+DEMO_SEED = 1
+#: The car door's module and program names in the generated RAPID.
+PATH_MODULE = "CarDoorPath"
+
+
+@dataclass
+class DemoReport:
+    """What the demo did: the fit, the summary rows (figure, value) and every file written."""
+
+    fit: FitOutcome
+    model_file: Path
+    rows: list[tuple[str, str]]
+    written: list[Path] = field(default_factory=list)
+
+
+def path_module_text() -> str:
+    """The built-in path as a plain RAPID module (what ``examples/`` ships)."""
+    header = [
+        "rapidgen's built-in car-door S path: three vertical passes joined by two turns,",
+        "covered left to right in 6 s. TCP on the surface, spray axis along the normal,",
+        "phi = 0 (ZYZ) about the spray axis: the orientation an offline planner exports.",
+        "Units: mm, orient [q1,q2,q3,q4] scalar first. Not every target is reachable with",
+        "phi = 0 (see the comments): that is what rapidgen's RedTarget fixes.",
+    ]
+    return render_path_module(
+        car_door_path(), load_robot(), default_tool(), PATH_MODULE, header=header,
+        tool_note="rapidgen's ASSUMED spray gun (the RB1000-WSC geometry is not public): spray "
+                  "axis 60 deg from flange z about flange y, TCP 200 mm out along it")
+
+
+def run_demo(out: Path, samples: int = 5000, quiet: bool = False,
+             log: Callable[[str], None] | None = None) -> DemoReport:
+    """Run the pipeline into ``out``; ``log`` receives one line per finished stage."""
+    def say(msg: str) -> None:
+        if log is not None:
+            log(msg)
+
+    if not 50 <= samples <= 1_000_000:
+        raise UserError(f"--samples {samples} is out of range (50..1000000)")
+    if out.exists() and not out.is_dir():
+        raise UserError(f"{out}: exists and is not a directory")
+    written: list[Path] = []
+    files = {out / "car_door_path.csv": path_to_csv(car_door_path()),
+             out / f"{PATH_MODULE}.mod": path_module_text()}
+    atomic_write_files(files)
+    written += list(files)
+    say("path written")
+
+    say(f"fitting phi = -p(s) ({samples} samples, seed {DEMO_SEED})")
+    fit = fit_model(car_door_path(), default_tool(), load_robot(), samples=samples,
+                    seed=DEMO_SEED, progress=None if not quiet else False)
+    model_file = out / "model.json"
+    save_model(fit.model, model_file)
+    written.append(model_file)
+
+    written += programs.generate_program(model_file, None, out / "baked", baked=True,
+                                         name="CarDoorBaked")
+    say("baked program generated")
+
+    report = programs.run_simulation(str(model_file), None, out, 4.0, 250.0, None,
+                                     execute=True, quiet=True)
+    files_sim = report["files"]
+    assert isinstance(files_sim, list)
+    written += files_sim
+    rows = report["rows"]
+    assert isinstance(rows, list)
+    say("generated RAPID run on the controller model; simulated")
+    return DemoReport(fit=fit, model_file=model_file, rows=rows, written=written)

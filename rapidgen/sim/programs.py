@@ -1,0 +1,147 @@
+"""The glue of the whole pipeline: generate the painting program, run it, read its joint log,
+and the simulate command's work (:func:`run_simulation`).
+
+Used by ``rapidgen simulate`` (executed against simulated, the paper's Fig. 10) and by
+``rapidgen demo``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from rapidgen.errors import SourcePos, UserError
+
+FloatArray = NDArray[np.float64]
+
+#: The joint log's columns (DESIGN.md, Interfaces): t (s), j1..j6 (deg), x y z (mm), q1..q4,
+#: manipulability (m^3).
+LOG_COLUMNS = ("t", "j1", "j2", "j3", "j4", "j5", "j6", "x", "y", "z", "q1", "q2", "q3", "q4",
+               "manipulability")
+
+
+def read_joint_log(file: Path) -> dict[str, FloatArray]:
+    """The columns of a joint log written by ``rapidgen run --log`` as float arrays."""
+    try:
+        text = file.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise UserError(f"{file}: cannot read the joint log: {exc.strerror or exc}") from None
+    rows = list(csv.reader(text.splitlines()))
+    if not rows:
+        raise UserError("empty joint log", SourcePos(str(file), 1, 1, ""))
+    head = [h.strip() for h in rows[0]]
+    missing = [c for c in LOG_COLUMNS if c not in head]
+    if missing:
+        raise UserError(f"joint log lacks column(s) {', '.join(missing)}",
+                        SourcePos(str(file), 1, 1, text.splitlines()[0]))
+    data = np.empty((len(rows) - 1, len(head)))
+    for i, row in enumerate(rows[1:]):
+        if len(row) != len(head):
+            raise UserError(f"expected {len(head)} values, found {len(row)}",
+                            SourcePos(str(file), i + 2, 1, ",".join(row)))
+        for j, v in enumerate(row):
+            try:
+                data[i, j] = float(v)
+            except ValueError:
+                raise UserError(f"'{v}' is not a number",
+                                SourcePos(str(file), i + 2, 1, ",".join(row))) from None
+    if data.shape[0] == 0 or not math.isfinite(float(np.sum(data[:, head.index("t")]))):
+        raise UserError("the joint log has no rows", SourcePos(str(file), 1, 1, rows[0][0]))
+    return {h: data[:, j] for j, h in enumerate(head)}
+
+
+def generate_program(model_file: str | Path, path_file: str | Path | None, out_dir: Path,
+                     speed: str = "v500", zone: str = "z10", baked: bool = False,
+                     name: str | None = None) -> list[Path]:
+    """Write the redundancy module and the painting program for a path into ``out_dir``.
+
+    The built-in car door when ``path_file`` is None. Returns the files written (atomically).
+    """
+    from rapidgen.fileio import atomic_write_files
+    from rapidgen.fit.modelfile import load_model
+    from rapidgen.paths.cardoor import car_door_path
+    from rapidgen.paths.load import load_path
+    from rapidgen.rapid import codegen
+
+    model = load_model(model_file)
+    path = load_path(path_file) if path_file is not None else car_door_path()
+    if name is None and path_file is None:
+        name = "CarDoor"
+    options = codegen.ProgramOptions(name=name, speed=speed, zone=zone, baked=baked)
+    modules = codegen.generate(model, str(model_file), path, options)
+    files = {out_dir / m.filename: m.text for m in modules}
+    atomic_write_files(files)
+    return list(files)
+
+
+def execute_program(model_file: str | Path, path_file: str | Path | None, out_dir: Path,
+                    quiet: bool = True, speed: str = "v500", zone: str = "z10"
+                    ) -> tuple[dict[str, FloatArray], list[str]]:
+    """Generate the painting program, run it in the interpreter on the IRB 140 controller
+    model, and write its joint log ``joints.csv`` beside it.
+
+    Returns the log's columns and the names of the files written into ``out_dir``. A RAPID
+    error (a target the controller refuses, say) is raised as the interpreter's error, with
+    its position in the generated module.
+    """
+    from rapidgen.sim.runner import run_program
+
+    mods = generate_program(model_file, path_file, out_dir, speed=speed, zone=zone)
+    log_path = out_dir / "joints.csv"
+    result = run_program(mods, entry="main", log_path=log_path,
+                         output=None if quiet else print)
+    return result.log.columns(), [m.name for m in mods] + [log_path.name]
+
+
+def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms: float,
+                   speed_mm_s: float, log_file: str | None, execute: bool,
+                   quiet: bool = False) -> dict[str, object]:
+    """Simulate, optionally execute the generated program, write all files; returns a report
+    with the summary and the files written."""
+    from rapidgen.fileio import staging_dir
+    from rapidgen.fit.modelfile import load_model
+    from rapidgen.paths.cardoor import car_door_path
+    from rapidgen.paths.load import load_path
+    from rapidgen.robot.spec import load_robot
+    from rapidgen.sim import simulate as sim_mod
+    from rapidgen.sim.plots import plot_all
+
+    if not (0.1 <= dt_ms <= 100.0):
+        raise UserError(f"--dt {dt_ms:g} ms is out of range: give 0.1 to 100 ms")
+    if not (1.0 <= speed_mm_s <= 7000.0):
+        raise UserError(f"--speed {speed_mm_s:g} mm/s is out of range: give 1 to 7000 mm/s")
+    model = load_model(model_file)
+    robot = load_robot(model.robot_file)
+    path = load_path(path_file) if path_file else car_door_path()
+    sim = sim_mod.simulate(model, robot, path, dt=dt_ms / 1000.0, speed=speed_mm_s / 1000.0)
+    executed = None
+    program_files: list[str] = []
+    files = sim_mod.simulation_files(sim)
+    with staging_dir(out_dir) as tmp:
+        if log_file is not None:
+            from rapidgen.sim.programs import read_joint_log
+
+            executed = sim_mod.compare_executed(sim, read_joint_log(Path(log_file)))
+        elif execute:
+            from rapidgen.sim.programs import execute_program
+
+            log_cols, program_files = execute_program(model_file, path_file, tmp, quiet=quiet)
+            executed = sim_mod.compare_executed(sim, log_cols)
+        if executed is not None:
+            sim.summary["executed_max_abs_diff"] = float(executed["max_abs_diff"])
+            sim.summary["executed_max_rel_diff"] = float(executed["max_rel_diff"])
+        for name, text in files.items():
+            (tmp / name).write_text(text)
+        summary = {k: (v if not (isinstance(v, float) and not math.isfinite(v)) else None)
+                   for k, v in sim.summary.items()}
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        plots = plot_all(sim, tmp, executed, door=path_file is None)
+        written = sorted([*files, *program_files, "summary.json",
+                          *(p.name for p in plots.values())])
+    return {"summary": sim.summary, "rows": sim_mod.summary_rows(sim),
+            "files": [out_dir / n for n in written], "simulation": sim}
