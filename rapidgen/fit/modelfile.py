@@ -1,4 +1,9 @@
-"""The fitted redundancy model: phi = -p(s), its JSON file (schema ``rapidgen.model/1``).
+"""The fitted redundancy model: phi = -p(s), its JSON file (schema ``rapidgen.model/2``).
+
+Schema 2 adds ``segments``: a model may hold several pieces of p(s), each with its own domain,
+normalisation and terms (a path whose reference one p(s) cannot follow is split). The first
+segment is also written at the top level, so a reader of schema 1 fields finds a valid p(s);
+version 1 files (one segment) are still read.
 
 The file format is the contract of ``docs/model-format.md``: written by :func:`save_model`,
 read by :func:`load_model` (which refuses a schema it does not know and names the file and
@@ -29,7 +34,28 @@ from rapidgen.fit.basis import FACTOR_KINDS, Normalisation, Term, design_matrix
 
 FloatArray = NDArray[np.float64]
 
-SCHEMA = "rapidgen.model/1"
+SCHEMA = "rapidgen.model/2"
+#: Schemas this version reads.
+READABLE_SCHEMAS = ("rapidgen.model/1", SCHEMA)
+
+
+@dataclass
+class Segment:
+    """One piece of p(s): ``p(s) = sum_k coefs[k] * terms[k](normalise(s))`` on its domain box
+    ``domain_min/max`` (m, rad). ``info`` (informative): the fitted path's targets it covers
+    and its verification figures."""
+
+    domain_min: FloatArray
+    domain_max: FloatArray
+    normalisation: Normalisation
+    terms: list[Term]
+    coefs: FloatArray
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def p(self, s: FloatArray) -> FloatArray:
+        """p(s) in rad at s[..., 5] already in the domain's psi turn."""
+        a = design_matrix(self.terms, self.normalisation.apply(s))
+        return np.asarray(a @ self.coefs, dtype=float)
 
 
 @dataclass
@@ -63,6 +89,33 @@ class Model:
         default_factory=lambda: _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"))
     rapidgen_version: str = __version__
     report: dict[str, Any] = field(default_factory=dict)
+    #: Further segments after the first (the top-level fields); empty for a one-piece p(s).
+    extra_segments: list[Segment] = field(default_factory=list)
+
+    @property
+    def segments(self) -> list[Segment]:
+        """Every segment, the first being the top-level fields."""
+        first = Segment(self.domain_min, self.domain_max, self.normalisation, self.terms,
+                        self.coefs, dict(self.family.get("segment_info", {})))
+        return [first, *self.extra_segments]
+
+    def p_segment(self, s: FloatArray, seg: NDArray[np.int64] | int) -> FloatArray:
+        """p(s) in rad with segment ``seg`` (0-based, per point or one for all) at s[..., 5]."""
+        s = self._in_turn(s)
+        segs = self.segments
+        k = np.broadcast_to(np.asarray(seg, dtype=np.int64), s.shape[:-1])
+        out = np.zeros(s.shape[:-1])
+        for i, sg in enumerate(segs):
+            m = k == i
+            if np.any(m):
+                out[m] = sg.p(s[m])
+        return out
+
+    def in_segment(self, s: FloatArray, seg: int, tol: float = 1e-9) -> NDArray[np.bool_]:
+        """True where s[..., 5] lies in segment ``seg``'s domain box."""
+        sg = self.segments[seg]
+        s = self._in_turn(s)
+        return np.all((s >= sg.domain_min - tol) & (s <= sg.domain_max + tol), axis=-1)
 
     @property
     def task_rotation(self) -> FloatArray:
@@ -163,9 +216,23 @@ def model_to_dict(model: Model) -> dict[str, Any]:
         "samples": int(model.samples),
         "seed": model.seed,
     }
+    if model.extra_segments:
+        doc["segments"] = [_segment_doc(sg) for sg in model.segments]
     if model.report:
         doc["report"] = model.report
     return doc
+
+
+def _segment_doc(sg: Segment) -> dict[str, Any]:
+    return {
+        "domain": {"min": _floats(sg.domain_min), "max": _floats(sg.domain_max)},
+        "normalisation": {"center": _floats(sg.normalisation.center),
+                          "scale": _floats(sg.normalisation.scale)},
+        "terms": [{"powers": [int(a) for a in t.powers], "psi": [t.psi[0], float(t.psi[1])],
+                   "theta": [t.theta[0], float(t.theta[1])], "coef": float(c)}
+                  for t, c in zip(sg.terms, sg.coefs, strict=True)],
+        "info": sg.info,
+    }
 
 
 def _jsonable(obj: Any) -> Any:
@@ -252,8 +319,9 @@ def model_from_dict(doc: Any, source: str = "<model>") -> Model:
     if not isinstance(doc, dict):
         raise r.fail("top level", "expected a JSON object")
     schema = r.get(doc, "schema", "")
-    if schema != SCHEMA:
-        raise r.fail("schema", f"unknown schema {schema!r} (this rapidgen reads {SCHEMA!r})")
+    if schema not in READABLE_SCHEMAS:
+        raise r.fail("schema", f"unknown schema {schema!r} (this rapidgen reads "
+                     f"{' and '.join(repr(x) for x in READABLE_SCHEMAS)})")
     robot = r.obj(r.get(doc, "robot", ""), "robot")
     tool = r.obj(r.get(doc, "tool", ""), "tool")
     wobj = doc.get("wobj") or {}
@@ -263,32 +331,17 @@ def model_from_dict(doc: Any, source: str = "<model>") -> Model:
                "task_frame.quaternion")
     if abs(np.linalg.norm(tq) - 1.0) > 1e-6:
         raise r.fail("task_frame.quaternion", "must be a unit quaternion")
-    domain = r.obj(r.get(doc, "domain", ""), "domain")
-    dmin = r.vec(r.get(domain, "min", "domain"), 5, "domain.min")
-    dmax = r.vec(r.get(domain, "max", "domain"), 5, "domain.max")
-    if np.any(dmin > dmax):
-        raise r.fail("domain", "min exceeds max")
-    nrm = r.obj(r.get(doc, "normalisation", ""), "normalisation")
-    center = r.vec(r.get(nrm, "center", "normalisation"), 5, "normalisation.center")
-    scale = r.vec(r.get(nrm, "scale", "normalisation"), 5, "normalisation.scale")
-    if np.any(scale <= 0):
-        raise r.fail("normalisation.scale", "must be positive")
-    raw_terms = r.get(doc, "terms", "")
-    if not isinstance(raw_terms, list) or not raw_terms:
-        raise r.fail("terms", "expected a non-empty list")
-    terms: list[Term] = []
-    coefs: list[float] = []
-    for i, t in enumerate(raw_terms):
-        where = f"terms[{i}]"
-        pw = r.get(t, "powers", where)
-        if (not isinstance(pw, list) or len(pw) != 3
-                or not all(isinstance(a, int) and not isinstance(a, bool) and a >= 0 for a in pw)):
-            raise r.fail(f"{where}.powers", "expected three non-negative integers")
-        psi = _parse_factor(r, r.get(t, "psi", where), f"{where}.psi")
-        theta = _parse_factor(r, r.get(t, "theta", where), f"{where}.theta")
-        coef = r.vec([r.get(t, "coef", where)], 1, f"{where}.coef")[0]
-        terms.append(Term((pw[0], pw[1], pw[2]), psi, theta))
-        coefs.append(float(coef))
+    first = _read_segment(r, doc, "")
+    extra: list[Segment] = []
+    if schema != READABLE_SCHEMAS[0] and "segments" in doc:
+        raw = doc["segments"]
+        if not isinstance(raw, list) or not raw:
+            raise r.fail("segments", "expected a non-empty list")
+        segs = [_read_segment(r, sg, f"segments[{i}]") for i, sg in enumerate(raw)]
+        extra = segs[1:]
+        first = segs[0]
+    dmin, dmax, nrm_, terms, coefs = (first.domain_min, first.domain_max, first.normalisation,
+                                      first.terms, list(first.coefs))
     samples = r.get(doc, "samples", "")
     if not isinstance(samples, int) or isinstance(samples, bool) or samples < 0:
         raise r.fail("samples", "expected a non-negative integer")
@@ -309,13 +362,50 @@ def model_from_dict(doc: Any, source: str = "<model>") -> Model:
         family=r.obj(r.get(doc, "family", ""), "family"),
         criterion=r.obj(r.get(doc, "criterion", ""), "criterion"),
         domain_min=dmin, domain_max=dmax,
-        normalisation=Normalisation(center=center, scale=scale),
+        normalisation=nrm_,
         terms=terms, coefs=np.asarray(coefs, dtype=float),
         errors=errors, samples=samples, seed=seed,
         created=str(doc.get("created", "")),
         rapidgen_version=str(doc.get("rapidgen_version", "")),
         report=report,
+        extra_segments=extra,
     )
+
+
+def _read_segment(r: _Reader, doc: Any, prefix: str) -> Segment:
+    """Domain, normalisation and terms of one segment (or of the top level, prefix '')."""
+    def w(name: str) -> str:
+        return f"{prefix}.{name}" if prefix else name
+
+    domain = r.obj(r.get(doc, "domain", prefix), w("domain"))
+    dmin = r.vec(r.get(domain, "min", w("domain")), 5, w("domain.min"))
+    dmax = r.vec(r.get(domain, "max", w("domain")), 5, w("domain.max"))
+    if np.any(dmin > dmax):
+        raise r.fail(w("domain"), "min exceeds max")
+    nrm = r.obj(r.get(doc, "normalisation", prefix), w("normalisation"))
+    center = r.vec(r.get(nrm, "center", w("normalisation")), 5, w("normalisation.center"))
+    scale = r.vec(r.get(nrm, "scale", w("normalisation")), 5, w("normalisation.scale"))
+    if np.any(scale <= 0):
+        raise r.fail(w("normalisation.scale"), "must be positive")
+    raw_terms = r.get(doc, "terms", prefix)
+    if not isinstance(raw_terms, list) or not raw_terms:
+        raise r.fail(w("terms"), "expected a non-empty list")
+    terms: list[Term] = []
+    coefs: list[float] = []
+    for i, t in enumerate(raw_terms):
+        where = w(f"terms[{i}]")
+        pw = r.get(t, "powers", where)
+        if (not isinstance(pw, list) or len(pw) != 3
+                or not all(isinstance(a, int) and not isinstance(a, bool) and a >= 0 for a in pw)):
+            raise r.fail(f"{where}.powers", "expected three non-negative integers")
+        psi = _parse_factor(r, r.get(t, "psi", where), f"{where}.psi")
+        theta = _parse_factor(r, r.get(t, "theta", where), f"{where}.theta")
+        coef = r.vec([r.get(t, "coef", where)], 1, f"{where}.coef")[0]
+        terms.append(Term((pw[0], pw[1], pw[2]), psi, theta))
+        coefs.append(float(coef))
+    info = doc.get("info") if isinstance(doc, dict) and prefix else None
+    return Segment(dmin, dmax, Normalisation(center=center, scale=scale), terms,
+                   np.asarray(coefs, dtype=float), info if isinstance(info, dict) else {})
 
 
 def loads_model(text: str, source: str = "<model>") -> Model:

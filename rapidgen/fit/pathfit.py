@@ -1,16 +1,24 @@
-"""Fit phi = -p(s) to a path: sample optimal configurations along it and fit p by least squares.
+"""Fit phi = -p(s) to a path: the path-level reference, then p(s) fitted to it and verified.
 
-Pipeline (:func:`fit_model`, also used by the demo and the quality benchmark):
+Pipeline (:func:`fit_model`, also used by the demo and the benchmarks):
 
 1. the path's TCP poses give the task points s (a task frame is chosen if the spray axis comes
-   near straight up or down, see :func:`rapidgen.task.choose_task_frame`);
-2. :func:`rapidgen.reference.choose_family` picks the IK branch and the family of maxima of
-   W(phi) = U * L that runs through the whole path with the largest mean W; the family is
-   followed on a densified path for the reference phi*(s) and the seeds;
-3. hit-and-run (:mod:`rapidgen.sampling`) draws ``samples`` configurations on that family in
-   the task box (the path's s range plus a margin);
-4. :func:`rapidgen.fitting.fit_p` fits p with term selection and reports held-out errors;
-5. along the path the fit is compared with phi* (same family) and with phi = 0.
+   near straight up or down, see :func:`rapidgen.task.choose_task_frame`), densified so that
+   neighbours are at most ``DENSE_SPACING`` apart;
+2. the three baselines (:mod:`rapidgen.fit.baselines`) on their own best branches; the best
+   feasible one's peak joint speed norm caps the reference's joint speed;
+3. the path-level reference (:func:`rapidgen.fit.reference.path_reference`): on every IK branch
+   the best smooth phi along the whole path (a ladder graph, exact on its grid); the best
+   branch wins;
+4. hit-and-run (:mod:`rapidgen.fit.sampling`) draws samples of the optimal set around the
+   reference where it sits on a maximum of W (not at a fold or a range end); samples whose
+   phi is more than ``SAMPLE_TOLERANCE`` from the reference at the nearest path point belong
+   to another family and are dropped;
+5. :func:`rapidgen.fit.fitting.fit_p` fits p to the reference points and those samples;
+6. verification along the densified path: every point within the axis ranges with
+   ``VERIFY_MARGIN`` and U(fit) >= ``MIN_U_RATIO`` U(reference) (geometric mean >=
+   ``MIN_GEOMEAN``); where one p(s) cannot follow, the path is split in two and each half
+   fitted on its own, recursively (segments, docs/model-format.md).
 
 Units: CLI values about poses are mm and deg as everywhere at the RAPID boundary; inside, m and
 rad.
@@ -19,6 +27,7 @@ rad.
 from __future__ import annotations
 
 import math
+import textwrap
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -27,17 +36,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rapidgen.errors import SourcePos, UserError
+from rapidgen.fit import baselines as baselines_mod
 from rapidgen.fit import reference, sampling
 from rapidgen.fit.fitting import (
     DEFAULT_MAX_TERMS,
     DEFAULT_TARGET_RMS_DEG,
     FitResult,
-    curvature_weights,
     fit_p,
 )
-from rapidgen.fit.modelfile import Model
+from rapidgen.fit.modelfile import Model, Segment
 from rapidgen.fit.task import DEFAULT_LIMIT_MARGIN, Task, check_tool_redundancy, choose_task_frame
 from rapidgen.paths.taskpath import TaskPath
+from rapidgen.robot.kinematics import within_limits
 from rapidgen.robot.rotations import quaternion_from_matrix
 from rapidgen.robot.spec import Robot
 from rapidgen.robot.tooldata import ToolData
@@ -61,74 +71,62 @@ LOSS_ITERATIONS = 3
 DEFAULT_MAX_DEGREE = 3
 
 
-@dataclass
-class PathComparison:
-    """Along the path: the fit against the family's maximum phi* and against phi = 0.
-
-    ``u_ratio`` = U(phi_fit) / U(phi*) and ``w_ratio`` = W(phi_fit) / W(phi*) per path point
-    (NaN where the fit's pose is infeasible); ``u0_ratio`` = U(phi_fit) / U(0), NaN where
-    phi = 0 is infeasible (``phi0_feasible`` False). ``fit_feasible``: every axis in range.
-    """
-
-    phi_star: FloatArray
-    phi_fit: FloatArray
-    U_star: FloatArray
-    U_fit: FloatArray
-    U_0: FloatArray
-    W_star: FloatArray
-    W_fit: FloatArray
-    fit_feasible: NDArray[np.bool_]
-    phi0_feasible: NDArray[np.bool_]
-
-    @property
-    def u_ratio(self) -> FloatArray:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.asarray(np.where(self.fit_feasible, self.U_fit / self.U_star, np.nan))
-
-    @property
-    def w_ratio(self) -> FloatArray:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.asarray(np.where(self.fit_feasible, self.W_fit / self.W_star, np.nan))
-
-    def summary(self) -> dict[str, Any]:
-        """The figures the fit reports and stores (ratios dimensionless, angles deg)."""
-        ur = self.u_ratio
-        wr = self.w_ratio
-        both = self.fit_feasible & self.phi0_feasible
-        out: dict[str, Any] = {
-            "points": int(self.phi_fit.size),
-            "fit_infeasible_points": int(np.sum(~self.fit_feasible)),
-            "u_ratio_mean": _nanstat(np.nanmean, ur),
-            "u_ratio_min": _nanstat(np.nanmin, ur),
-            "w_ratio_mean": _nanstat(np.nanmean, wr),
-            "w_ratio_min": _nanstat(np.nanmin, wr),
-            "phi_rms_deg": math.degrees(float(np.sqrt(np.mean(
-                _wrap(self.phi_fit - self.phi_star) ** 2)))),
-            "phi0_infeasible_points": int(np.sum(~self.phi0_feasible)),
-        }
-        if np.any(both):
-            g = np.where(both, self.U_fit / np.where(self.U_0 > 0, self.U_0, np.nan), np.nan)
-            worst = int(np.nanargmin(np.where(both, self.U_0, np.nan)))
-            out["u_fit_over_u0_at_worst_phi0_point"] = float(g[worst])
-            out["worst_phi0_point"] = worst
-            out["u_fit_over_u0_max"] = float(np.nanmax(g))
-            # Below 1 where the followed family is lower than phi = 0's configuration: the
-            # other family of maxima is the higher one there (DESIGN.md, Hazards).
-            out["u_fit_over_u0_min"] = float(np.nanmin(g))
-        else:
-            out["u_fit_over_u0_at_worst_phi0_point"] = None
-            out["worst_phi0_point"] = None
-            out["u_fit_over_u0_max"] = None
-            out["u_fit_over_u0_min"] = None
-        return out
-
-
-def _nanstat(f: Any, a: FloatArray) -> float | None:
-    return float(f(a)) if np.any(np.isfinite(a)) else None
+#: Largest distance (m) between neighbouring points of the densified path.
+DENSE_SPACING = 0.005
+#: At most this many points per path segment in the densified path.
+MAX_DENSIFY = 4
+#: Verification (issue 11 targets): every axis this far (rad) inside its range ...
+VERIFY_MARGIN = math.radians(0.5)
+#: ... U(fit) at least this fraction of U(reference) at every point ...
+MIN_U_RATIO = 0.95
+#: ... and as geometric mean over the segment.
+MIN_GEOMEAN = 0.98
+#: Hit-and-run samples further than this (rad) from the reference belong to another family.
+SAMPLE_TOLERANCE = math.radians(15.0)
+#: The shortest segment (densified points) that is split further.
+MIN_SEGMENT = 12
+#: At most this many segments in a model.
+MAX_SEGMENTS = 64
+#: Terms of a segment's p(s) after the first split (a short piece needs few).
+SEGMENT_MAX_TERMS = 10
 
 
 def _wrap(a: FloatArray) -> FloatArray:
     return np.asarray(np.remainder(a + np.pi, 2 * np.pi) - np.pi, dtype=float)
+
+
+def densify_factor(s: FloatArray) -> int:
+    """Points per path segment so that neighbours are at most DENSE_SPACING apart (1..4)."""
+    if s.shape[0] < 2:
+        return 1
+    d = float(np.max(np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)))
+    return int(np.clip(math.ceil(d / DENSE_SPACING), 1, MAX_DENSIFY))
+
+
+def dense_times(path: TaskPath, s_dense: FloatArray, factor: int, speed: float) -> FloatArray:
+    """dt (s) between neighbouring densified points: the path's own times if it has them,
+    else the arc length at the programmed TCP speed ``speed`` (m/s)."""
+    ds = np.linalg.norm(np.diff(s_dense[:, :3], axis=0), axis=1)
+    if path.t is not None and len(path) >= 2 and np.all(np.diff(path.t) > 0):
+        t = np.asarray(path.t, dtype=float)
+        td = reference.densify(np.stack([t] * 5, axis=1), factor)[:, 0]
+        return np.asarray(np.maximum(np.diff(td), 1e-6), dtype=float)
+    return np.asarray(np.maximum(ds / speed, 1e-6), dtype=float)
+
+
+@dataclass
+class Verification:
+    """The fit (all segments) against the reference along the densified path."""
+
+    phi_fit: FloatArray
+    U_fit: FloatArray
+    q_fit: FloatArray
+    feasible: NDArray[np.bool_]
+    segment: NDArray[np.int64]
+
+    def ratio(self, U_ref: FloatArray) -> FloatArray:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.asarray(np.where(self.feasible, self.U_fit / U_ref, 0.0), dtype=float)
 
 
 @dataclass
@@ -137,35 +135,42 @@ class FitOutcome:
 
     model: Model
     fit: FitResult
-    samples: sampling.SampleSet
-    family: reference.Family
-    comparison: PathComparison
+    samples: sampling.SampleSet | None
+    reference: reference.PathReference
+    baselines: dict[str, baselines_mod.Baseline]
+    baselines_dense: dict[str, baselines_mod.Baseline]
+    verification: Verification
     task: Task
+    path: TaskPath
+    s_path: FloatArray
+    s_dense: FloatArray
+    factor: int
+    dt_dense: FloatArray
     timings: dict[str, float] = field(default_factory=dict)
 
-
-def compare_on_path(task: Task, s: FloatArray, phi_star: FloatArray, phi_fit: FloatArray,
-                    cfx: int) -> PathComparison:
-    """Evaluate phi*, the fit and phi = 0 at the path's task points s[N, 5] (m, rad)."""
-    W_s, U_s, _ = task.criterion_at(s, phi_star, cfx)
-    W_f, U_f, q_f = task.criterion_at(s, phi_fit, cfx)
-    _, U_0, q_0 = task.criterion_at(s, np.zeros(s.shape[0]), cfx)
-    return PathComparison(phi_star=phi_star, phi_fit=phi_fit, U_star=U_s, U_fit=U_f, U_0=U_0,
-                          W_star=W_s, W_fit=W_f, fit_feasible=task.within_limits(q_f),
-                          phi0_feasible=task.within_limits(q_0))
+    @property
+    def target_index(self) -> NDArray[np.int64]:
+        """Indices of the path's targets in the densified path."""
+        return np.arange(self.s_path.shape[0]) * self.factor
 
 
-def _check_reachable(task: Task, path: TaskPath, fam: reference.Family) -> None:
-    """A UserError naming the first pose the chosen branch cannot reach, if any."""
-    if fam.lost:
-        i = fam.lost[0]
-        where = (f"robtarget {path.target_names[i]}" if i < len(path.target_names)
-                 else f"pose {i + 1}")
-        raise UserError(
-            f"{where} of the path ({len(fam.lost)} of {len(path)} poses in all) is not "
-            f"reachable within the axis ranges on IK branch cfx={fam.cfx}, the branch on which "
-            "the rest of the path is best; move the part or the path into the robot's reach",
-            SourcePos(file=path.source) if path.source not in (None, "built-in") else None)
+def _geomean(r: FloatArray) -> float:
+    r = np.asarray(r, dtype=float)
+    if r.size == 0 or np.any(r <= 0):
+        return 0.0
+    return float(np.exp(np.mean(np.log(r))))
+
+
+def _segment_ok(task: Task, s: FloatArray, phi: FloatArray, ref: reference.PathReference,
+                idx: NDArray[np.int64]) -> tuple[bool, FloatArray, FloatArray, FloatArray]:
+    """Verify phi[idx] at s[idx]: (ok, U ratio, U, q)."""
+    q = task.ik(s[idx], phi, ref.cfx)
+    ok = within_limits(task.robot, q, VERIFY_MARGIN)
+    U = np.where(ok, task.manipulability(np.nan_to_num(q)), 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.where(ok, U / ref.U[idx], 0.0)
+    good = bool(np.all(ok) and np.all(r >= MIN_U_RATIO) and _geomean(r) >= MIN_GEOMEAN)
+    return good, r, U, q
 
 
 def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "irb140",
@@ -173,9 +178,14 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
               rms_deg: float | None = None, steps: int = DEFAULT_STEPS, mu: float = DEFAULT_MU,
               limit_margin: float = DEFAULT_LIMIT_MARGIN, progress: bool | None = None,
               max_degree: int = DEFAULT_MAX_DEGREE, fourier_order: int = 2,
-              weighting: str = "none"
-              ) -> FitOutcome:
-    """Run the whole fit (module docstring) and return the model with its measurements."""
+              weighting: str = "none", speed: float = reference.DEFAULT_PROGRAM_SPEED,
+              segments: bool = True) -> FitOutcome:
+    """Run the whole fit (module docstring) and return the model with its measurements.
+
+    ``speed`` (m/s): the programmed TCP speed at which the reference's transitions are checked
+    when the path has no times. ``segments``: allow splitting (False: one p(s), verified and
+    reported, never split).
+    """
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     if not tool.robhold:
@@ -184,113 +194,246 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     check_tool_redundancy(tool.tframe, "tooldata")
     if len(path) < 2:
         raise UserError("the path needs at least 2 poses to define a domain")
+    if weighting not in WEIGHTINGS:
+        raise UserError(f"unknown weighting {weighting!r} (one of {', '.join(WEIGHTINGS)})")
+    if not (speed > 0 and math.isfinite(speed)):
+        raise UserError(f"programmed speed {speed} m/s must be positive")
+    source = path.source if path.source not in (None, "built-in") else None
     T = path.matrices()
     task_R = choose_task_frame(T[:, :3, :3])
     task = Task(robot=robot, tool_T=tool.tframe, task_R=task_R, limit_margin=limit_margin)
-    s_path, _ = task.task_of_pose(T)
+    s_path, phi_own = task.task_of_pose(T)
     s_path[:, 3] = np.unwrap(s_path[:, 3])
+    phi_own = np.unwrap(phi_own)
+    factor = densify_factor(s_path)
+    s_dense = reference.densify(s_path, factor)
+    dt = dense_times(path, s_dense, factor, speed)
+    idx_t = np.arange(len(path)) * factor
 
-    source = path.source if path.source not in (None, "built-in") else None
-    coarse = reference.choose_family(task, s_path, source=source)
-    _check_reachable(task, path, coarse)
-    s_dense = reference.densify(s_path, DENSIFY)
-    fam = reference.follow_family(task, s_dense, coarse.cfx, coarse.seed_index * DENSIFY,
-                                  coarse.seed_phi, n_grid=360, seed_rank=coarse.seed_rank,
-                                  seed_count=coarse.seed_count)
-    timings["reference_s"] = time.perf_counter() - t0
-
-    lo, hi = sampling.task_box(s_path)
-    ok = fam.W > 0
-    if not np.any(ok):
-        raise UserError("empty domain: no configuration of the chosen branch is inside the "
-                        "axis ranges along the path", SourcePos(file=source) if source else None)
-    rng = np.random.default_rng(seed)
+    # Baselines on the densified path (their joint speeds are compared with the reference's).
+    own_dense = reference.densify(np.stack([phi_own] * 5, axis=1), factor)[:, 0]
+    bl_dense = baselines_mod.compute_baselines(task, s_dense, own_dense)
+    best = baselines_mod.best_feasible(bl_dense)
+    cap = None
+    if best is not None:
+        peak = baselines_mod.peak_joint_speed(best.q, dt)
+        cap = peak if math.isfinite(peak) and peak > 0 else None
+    timings["baselines_s"] = time.perf_counter() - t0
     t1 = time.perf_counter()
-    ss = sampling.hit_and_run(task, fam.q[ok], fam.phi[ok], fam.cfx, lo, hi, n_samples=samples,
-                              steps=steps, mu=mu, rng=rng, progress=progress)
-    timings["sampling_s"] = time.perf_counter() - t1
-    spread = ss.spread()
-    if spread["stuck_fraction"] > 0.5:
-        raise UserError(
-            f"empty domain: {100 * spread['stuck_fraction']:.0f}% of the hit-and-run chains "
-            "never left their seed (every move left the axis ranges, the branch or the task "
-            "box); the path sits where the optimal set D has no room")
+    try:
+        ref = reference.path_reference(task, s_dense, dt, qdot_cap=cap)
+    except UserError as exc:
+        raise UserError(_name_point(exc.message, path, factor),
+                        SourcePos(file=source) if source else None) from None
+    timings["reference_s"] = time.perf_counter() - t1
+    bl = {k: _subsample(b, idx_t) for k, b in bl_dense.items()}
 
+    # Hit-and-run around the reference where it sits on a maximum of W.
+    rng = np.random.default_rng(seed)
     t2 = time.perf_counter()
-    cfx = fam.cfx
+    h = math.radians(1.0)
+    W_lo = task.criterion_at(s_dense, ref.phi - h, ref.cfx)[0]
+    W_hi = task.criterion_at(s_dense, ref.phi + h, ref.cfx)[0]
+    on_max = (W_lo <= ref.W) & (W_hi <= ref.W) & (ref.W > 0)
+    lo, hi = sampling.task_box(s_path)
+    ss: sampling.SampleSet | None = None
+    samp_s = np.zeros((0, 5))
+    samp_phi = np.zeros(0)
+    warnings: list[str] = []
+    if samples > 0 and np.any(on_max):
+        ss = sampling.hit_and_run(task, ref.q[on_max], ref.phi[on_max], ref.cfx, lo, hi,
+                                  n_samples=samples, steps=steps, mu=mu, rng=rng,
+                                  progress=progress)
+        keep = _near_reference(ss.s, ss.phi, s_dense, ref.phi, lo, hi)
+        samp_s, samp_phi = ss.s[keep], ss.phi[keep]
+        if np.mean(keep) < 0.5:
+            warnings.append(f"{100 * (1 - np.mean(keep)):.0f}% of the hit-and-run samples "
+                            "belong to another family of maxima than the reference and were "
+                            "dropped")
+    timings["sampling_s"] = time.perf_counter() - t2
 
-    def loss(idx: NDArray[np.int64], phi_: FloatArray) -> FloatArray:
-        """1 - W(phi_fit) / W(phi_sample) at samples idx: the criterion lost to the fit."""
-        W_fit = task.criterion_at(ss.s[idx], phi_, cfx)[0]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.asarray(np.clip(1.0 - W_fit / ss.W[idx], 0.0, 1.0), dtype=float)
+    t3 = time.perf_counter()
+    fit_kw: dict[str, Any] = {"terms": terms, "rms_deg": rms_deg, "max_degree": max_degree,
+                              "fourier_order": fourier_order}
+    pieces = _fit_segments(task, s_dense, ref, samp_s, samp_phi, lo, hi, rng, fit_kw,
+                           weighting, split=segments)
+    timings["fit_s"] = time.perf_counter() - t3
 
-    if weighting not in WEIGHTINGS:
-        raise UserError(f"unknown weighting {weighting!r} (one of {', '.join(WEIGHTINGS)})")
-    weights = (curvature_weights(ss.curvature, len(ss)) if weighting == "curvature" else None)
-    fr = fit_p(ss.s, ss.phi, lo, hi, weights=weights, terms=terms, rms_deg=rms_deg,
-               max_terms=DEFAULT_MAX_TERMS, rng=np.random.default_rng(rng.integers(2**32)),
-               max_degree=max_degree, fourier_order=fourier_order,
-               loss=loss if weighting == "loss" else None,
-               loss_iterations=LOSS_ITERATIONS if weighting == "loss" else 0)
-    timings["fit_s"] = time.perf_counter() - t2
-    # Held-out samples: what the fit loses in U and W against each sample's own optimum.
-    ti = fr.test_index
-    held: dict[str, Any] = {}
-    if ti.size:
-        phi_t = ss.phi[ti] + _wrap(fr.phi(ss.s[ti]) - ss.phi[ti])
-        W_t, U_t, q_t = task.criterion_at(ss.s[ti], phi_t, cfx)
-        ok_t = task.within_limits(q_t)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ur_t = np.where(ok_t, U_t / ss.U[ti], 0.0)
-            wr_t = np.where(ok_t, W_t / ss.W[ti], 0.0)
-        held = {"u_ratio_mean": float(np.mean(ur_t)), "u_ratio_p05": float(np.percentile(ur_t, 5)),
-                "w_ratio_mean": float(np.mean(wr_t)), "w_ratio_p05": float(np.percentile(wr_t, 5)),
-                "infeasible": int(np.sum(~ok_t))}
+    # Verification of the assembled model.
+    seg_of = np.zeros(s_dense.shape[0], dtype=np.int64)
+    phi_fit = np.zeros(s_dense.shape[0])
+    for k, pc in enumerate(pieces):
+        seg_of[pc.a:pc.b + 1] = k
+    for k, pc in enumerate(pieces):
+        m = seg_of == k
+        phi_fit[m] = pc.fr.phi(s_dense[m])
+    phi_fit = ref.phi + _wrap(phi_fit - ref.phi)
+    q_fit = task.ik(s_dense, phi_fit, ref.cfx)
+    feas = within_limits(robot, q_fit, VERIFY_MARGIN)
+    U_fit = np.where(feas, task.manipulability(np.nan_to_num(q_fit)), 0.0)
+    ver = Verification(phi_fit=phi_fit, U_fit=U_fit, q_fit=q_fit, feasible=feas, segment=seg_of)
+    if not np.all(feas):
+        k = int(np.argmin(feas))
+        warnings.append(f"the fitted p(s) puts an axis within {math.degrees(VERIFY_MARGIN):g} "
+                        f"deg of its range end at {int(np.sum(~feas))} of {feas.size} points "
+                        f"of the densified path (first near target {k // factor + 1}); "
+                        "`rapidgen generate --baked` bakes the reference instead")
+    if not ref.speed_limited or ref.speed_note:
+        warnings.append(ref.speed_note)
+    model = _build_model(path, tool, robot, robot_file, task_R, ref, pieces, limit_margin,
+                         samples, seed, ss, steps, mu, weighting, rms_deg, warnings, timings,
+                         s_path, factor)
+    out = FitOutcome(model=model, fit=pieces[0].fr, samples=ss, reference=ref, baselines=bl,
+                     baselines_dense=bl_dense,
+                     verification=ver, task=task, path=path, s_path=s_path,
+                     s_dense=s_dense, factor=factor,
+                     dt_dense=dt, timings=timings)
+    model.errors["path"] = path_figures(out)
+    timings["total_s"] = time.perf_counter() - t0
+    return out
 
-    idx = np.arange(len(path)) * DENSIFY
-    phi_star = fam.phi[idx]
-    phi_fit = fr.phi(s_path)
-    # The fit's phi is an angle: bring it to phi*'s turn for the comparison figures.
-    phi_fit_cmp = phi_star + _wrap(phi_fit - phi_star)
-    cmp_ = compare_on_path(task, s_path, phi_star, phi_fit_cmp, fam.cfx)
-    warnings = list(fr.warnings)
-    if spread["stuck_fraction"] > 0.05:
-        warnings.append(f"{100 * spread['stuck_fraction']:.1f}% of the hit-and-run chains never "
-                        "left their seed")
-    if fam.jumps:
-        warnings.append(f"the family of maxima vanishes and is re-entered at {len(fam.jumps)} "
-                        "points of the densified path (a fold of W(phi)); phi*(s) jumps there")
-    csum = cmp_.summary()
-    if csum["fit_infeasible_points"]:
-        warnings.append(f"the fit's phi puts an axis out of range at "
-                        f"{csum['fit_infeasible_points']} path points")
-    # Between the path's poses too: the densified path, and how close the axes come to their
-    # range ends under the fit.
-    q_dense = task.ik(s_dense, fr.phi(s_dense), cfx)
-    margin_dense = np.minimum(q_dense - robot.q_min, robot.q_max - q_dense)
-    worst = np.nanmin(np.where(np.isfinite(margin_dense), margin_dense, -np.inf), axis=0)
-    axis = int(np.argmin(worst))
-    csum["min_axis_margin_deg"] = math.degrees(float(worst[axis]))
-    csum["min_axis_margin_axis"] = axis + 1
-    dense_bad = int(np.sum(~task.within_limits(q_dense)))
-    if dense_bad and not csum["fit_infeasible_points"]:
-        warnings.append(f"between the path's poses the fit's phi puts an axis out of range at "
-                        f"{dense_bad} of {len(s_dense)} interpolated poses")
 
-    conf0 = _conf(task, fam.q[0])
-    family_desc = fam.describe()
-    model = Model(
+def _name_point(message: str, path: TaskPath, factor: int) -> str:
+    """Replace 'point N' of the densified path in a reference message by the path's target."""
+    import re
+
+    def sub(m: re.Match[str]) -> str:
+        k = int(m.group(1)) // factor
+        name = (f"robtarget {path.target_names[k]}" if k < len(path.target_names)
+                else f"target {k + 1}")
+        return name if int(m.group(1)) % factor == 0 else f"between {name} and the next"
+    return re.sub(r"point (\d+)", sub, message)
+
+
+def _subsample(b: baselines_mod.Baseline, idx: NDArray[np.int64]) -> baselines_mod.Baseline:
+    ok = b.feasible[idx]
+    first = int(np.argmin(ok)) if not np.all(ok) else -1
+    axis = b.bad_axis if first >= 0 else None
+    return baselines_mod.Baseline(name=b.name, label=b.label, cfx=b.cfx, phi=b.phi[idx],
+                                  q=b.q[idx], U=b.U[idx], feasible=ok, first_bad=first,
+                                  bad_axis=axis)
+
+
+def _near_reference(s: FloatArray, phi: FloatArray, s_ref: FloatArray, phi_ref: FloatArray,
+                    lo: FloatArray, hi: FloatArray) -> NDArray[np.bool_]:
+    """True for samples whose phi is within SAMPLE_TOLERANCE of the reference at the nearest
+    reference point (distance in s normalised by the task box)."""
+    from scipy.spatial import cKDTree
+
+    scale = np.maximum(hi - lo, 1e-9)
+    tree = cKDTree(s_ref / scale)
+    _, j = tree.query(s / scale)
+    return np.asarray(np.abs(_wrap(phi - phi_ref[j])) <= SAMPLE_TOLERANCE, dtype=bool)
+
+
+@dataclass
+class _Piece:
+    a: int
+    b: int
+    fr: FitResult
+    lo: FloatArray
+    hi: FloatArray
+    ok: bool
+    ratio_min: float
+    geomean: float
+
+
+def _fit_segments(task: Task, s: FloatArray, ref: reference.PathReference, samp_s: FloatArray,
+                  samp_phi: FloatArray, lo: FloatArray, hi: FloatArray,
+                  rng: np.random.Generator, fit_kw: dict[str, Any], weighting: str,
+                  split: bool) -> list[_Piece]:
+    """p(s) pieces covering the densified path, split in halves where one cannot follow."""
+    n = s.shape[0]
+
+    def fit_range(a: int, b: int, first: bool) -> _Piece:
+        idx = np.arange(a, b + 1)
+        if first:
+            blo, bhi = lo, hi
+        else:
+            blo, bhi = sampling.task_box(s[idx])
+        inside = np.all((samp_s >= blo) & (samp_s <= bhi), axis=1)
+        S = np.concatenate([s[idx], samp_s[inside]])
+        P = np.concatenate([ref.phi[idx], ref.phi[idx][0] + _wrap(samp_phi[inside]
+                                                                   - ref.phi[idx][0])])
+        P[idx.size:] = _align(P[idx.size:], S[idx.size:], s[idx], ref.phi[idx])
+        kw = dict(fit_kw)
+        if not first:
+            kw["max_degree"] = min(int(kw.get("max_degree") or 2), 2)
+        fr = fit_p(S, P, blo, bhi, max_terms=(DEFAULT_MAX_TERMS if first
+                                              else SEGMENT_MAX_TERMS),
+                   rng=np.random.default_rng(rng.integers(2**32)),
+                   angle_stretches=((1.0,) if not first else (1.0, 2.0, 4.0)),
+                   refine=first, **kw)
+        phi = ref.phi[idx] + _wrap(fr.phi(s[idx]) - ref.phi[idx])
+        good, r, _, _ = _segment_ok(task, s, phi, ref, idx)
+        return _Piece(a, b, fr, blo, bhi, good, float(np.min(r)), _geomean(r))
+
+    pieces = [fit_range(0, n - 1, True)]
+    if not split:
+        return pieces
+    while True:
+        bad = [k for k, pc in enumerate(pieces) if not pc.ok and pc.b - pc.a >= 2 * MIN_SEGMENT]
+        if not bad or len(pieces) + len(bad) > MAX_SEGMENTS:
+            break
+        new: list[_Piece] = []
+        for k, pc in enumerate(pieces):
+            if k in bad:
+                m = (pc.a + pc.b) // 2
+                new += [fit_range(pc.a, m, False), fit_range(m, pc.b, False)]
+            else:
+                new.append(pc)
+        pieces = new
+    return pieces
+
+
+def _align(phi: FloatArray, s: FloatArray, s_ref: FloatArray, phi_ref: FloatArray) -> FloatArray:
+    """Sample phi moved by whole turns to the turn of the nearest reference point."""
+    if phi.size == 0:
+        return phi
+    from scipy.spatial import cKDTree
+
+    scale = np.maximum(s_ref.max(axis=0) - s_ref.min(axis=0), 1e-6)
+    _, j = cKDTree(s_ref / scale).query(s / scale)
+    return np.asarray(phi_ref[j] + _wrap(phi - phi_ref[j]), dtype=float)
+
+
+def _build_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str,
+                 task_R: FloatArray, ref: reference.PathReference, pieces: list[_Piece],
+                 limit_margin: float, samples: int, seed: int | None,
+                 ss: sampling.SampleSet | None, steps: int, mu: float, weighting: str,
+                 rms_deg: float | None, warnings: list[str], timings: dict[str, float],
+                 s_path: FloatArray, factor: int) -> Model:
+    first = pieces[0]
+    fr = first.fr
+    conf0 = _conf(robot, ref.q[0])
+    infos = [{"targets": [pc.a // factor + 1, -(-pc.b // factor) + 1],
+              "u_ratio_min": pc.ratio_min, "u_ratio_geomean": pc.geomean,
+              "verified": pc.ok} for pc in pieces]
+    for inf in infos:
+        inf["targets"][1] = min(inf["targets"][1], len(path))
+    extra = [Segment(domain_min=pc.lo, domain_max=pc.hi, normalisation=pc.fr.normalisation,
+                     terms=pc.fr.terms, coefs=pc.fr.coefs, info=infos[k])
+             for k, pc in enumerate(pieces)][1:] if len(pieces) > 1 else []
+    spread = ss.spread() if ss is not None else {}
+    w = int(ref.worst)
+    family = {"description": (f"path-level reference on IK branch cfx={ref.cfx}: the best smooth "
+                              "phi along the whole path (ladder graph over a 2 deg grid, every "
+                              "branch)"),
+              "reference_worst_u": float(ref.U[w]), "reference_worst_target": w // factor + 1,
+              "branches": [{"cfx": b.cfx, "total": b.total if math.isfinite(b.total) else None,
+                            "reason": b.reason} for b in ref.branches],
+              "segment_info": infos[0] if len(pieces) > 1 else {}}
+    lo, hi = (first.lo, first.hi)
+    return Model(
         robot_name=robot.name, robot_file=robot_file, tooldata=tool.text,
         task_quaternion=quaternion_from_matrix(task_R),
-        branch={"cf1": conf0[0], "cf4": conf0[1], "cf6": conf0[2], "cfx": int(fam.cfx),
-                "description": (f"IK branch cfx={fam.cfx} ({_cfx_words(fam.cfx)}); cf1, cf4, "
+        branch={"cf1": conf0[0], "cf4": conf0[1], "cf6": conf0[2], "cfx": int(ref.cfx),
+                "description": (f"IK branch cfx={ref.cfx} ({_cfx_words(ref.cfx)}); cf1, cf4, "
                                 "cf6 are those of the first path pose and change along a path")},
-        family={"description": family_desc, "seed_phi": fam.seed_phi,
-                "seed_point": fam.seed_index, "seed_rank": fam.seed_rank,
-                "maxima_at_seed": fam.seed_count},
+        family=family,
         criterion={"name": "manipulability", "definition": "U*L, U = |det J|, L = smooth "
-                   "axis-range factor (rapidgen.task)", "limit_margin": float(limit_margin)},
+                   "axis-range factor (rapidgen.fit.task)", "limit_margin": float(limit_margin),
+                   "hard_margin": reference.HARD_MARGIN, "verify_margin": VERIFY_MARGIN},
         domain_min=lo, domain_max=hi, normalisation=fr.normalisation,
         terms=fr.terms, coefs=fr.coefs,
         errors={"rms_deg": fr.rms_deg, "max_deg": fr.max_deg, "held_out": fr.held_out,
@@ -299,22 +442,59 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
                 rms_deg if rms_deg is not None else DEFAULT_TARGET_RMS_DEG,
                 "multivalued_fraction": (fr.multivalued_fraction
                                          if math.isfinite(fr.multivalued_fraction) else None),
-                "weighting": weighting,
-                "held_out_ratios": held, "path": csum,
-                "warnings": warnings},
-        samples=len(ss), seed=seed,
+                "weighting": weighting, "segments": len(pieces),
+                "warnings": list(fr.warnings) + warnings},
+        samples=len(ss) if ss is not None else 0, seed=seed,
         report={"path": {"name": path.name, "source": path.source, "poses": len(path)},
                 "spread": spread, "steps": steps, "mu": mu, "timings_s": timings,
                 "selection": fr.history, "normalisation": fr.normalisation_search},
+        extra_segments=extra,
     )
-    timings["total_s"] = time.perf_counter() - t0
-    return FitOutcome(model=model, fit=fr, samples=ss, family=fam, comparison=cmp_, task=task,
-                      timings=timings)
 
 
-def _conf(task: Task, q: FloatArray) -> list[int]:
+def path_figures(out: FitOutcome) -> dict[str, Any]:
+    """The figures the fit stores and reports, at the path's targets (dimensionless ratios)."""
+    idx = out.target_index
+    ref = out.reference
+    ver = out.verification
+    r = ver.ratio(ref.U)[idx]
+    feas = ver.feasible[idx]
+    w = int(np.argmin(ref.U))
+    fig: dict[str, Any] = {
+        "points": int(idx.size),
+        "fit_infeasible_points": int(np.sum(~feas)),
+        "u_ratio_geomean": _geomean(r) if np.all(feas) else 0.0,
+        "u_ratio_min": float(np.min(r)),
+        "u_ratio_min_dense": float(np.min(ver.ratio(ref.U))),
+        "reference_cfx": ref.cfx,
+        "reference_worst_u": float(ref.U[w]),
+        "reference_worst_target": w // out.factor + 1,
+        "reference_speed_limited": ref.speed_limited,
+        "peak_qdot_fit_deg_s": math.degrees(baselines_mod.peak_joint_speed(ver.q_fit,
+                                                                          out.dt_dense)),
+        "peak_qdot_reference_deg_s": math.degrees(baselines_mod.peak_joint_speed(
+            ref.q, out.dt_dense)),
+        "baselines": {},
+    }
+    U_fit = ver.U_fit[idx]
+    for name, b in out.baselines.items():
+        c = baselines_mod.compare(U_fit, feas, b, tol=0.0)
+        cr = baselines_mod.compare(ref.U[idx], np.ones(idx.size, dtype=bool), b, tol=0.0)
+        fig["baselines"][name] = {
+            "label": b.label, "cfx": b.cfx, "feasible": b.all_feasible, "why": c.why,
+            "worst_u": float(np.min(np.where(b.feasible, b.U, 0.0))),
+            "fit_over_baseline_at_its_worst": c.ratio_at_worst,
+            "fit_below_share": c.below_share, "fit_over_baseline_min": c.min_ratio,
+            "reference_below_share": cr.below_share,
+            "peak_qdot_deg_s": math.degrees(baselines_mod.peak_joint_speed(
+                out.baselines_dense[name].q, out.dt_dense)),
+        }
+    return fig
+
+
+def _conf(robot: Robot, q: FloatArray) -> list[int]:
     from rapidgen.robot.kinematics import confdata
-    return [int(v) for v in confdata(task.robot, q)]
+    return [int(v) for v in confdata(robot, q)]
 
 
 def _cfx_words(cfx: int) -> str:
@@ -324,44 +504,76 @@ def _cfx_words(cfx: int) -> str:
         "axis 5 negative" if cfx & 1 else "axis 5 positive"])
 
 
+
+
+def _pct(v: float | None) -> str:
+    return "n/a" if v is None else f"{100 * v:.0f}%"
+
+
+def _x(v: float | None) -> str:
+    return "n/a" if v is None else f"{v:.2f}"
+
+
 def format_report(out: FitOutcome, output: str | None = None) -> str:
-    """A short plain-text report of a fit (deg, mm)."""
+    """The fit's report: first in plain words, then the figures (deg, mm, deg/s)."""
     m = out.model
     e = m.errors
     c = e["path"]
-    sp = m.report["spread"]
-    h = e.get("held_out_ratios") or {}
-    lo, hi = m.domain_min, m.domain_max
-    dom = ", ".join([f"{n} {1000 * a:.0f}..{1000 * b:.0f} mm" for n, a, b in
-                     zip("xyz", lo[:3], hi[:3], strict=True)]
-                    + [f"{n} {math.degrees(a):.1f}..{math.degrees(b):.1f} deg" for n, a, b in
-                       zip(("psi", "theta"), lo[3:], hi[3:], strict=True)])
-
-    def f(v: Any, fmt: str = ".3f") -> str:
-        return "n/a" if v is None else format(v, fmt)
-
-    lines = [
-        f"rapidgen fit: {m.report['path']['name']} ({m.report['path']['poses']} poses), "
-        f"{m.samples} samples, seed {m.seed}",
-        f"  family     {m.family['description']}",
-        f"  domain     {dom}",
-        f"  spread     bins occupied {', '.join(f'{v:.0%}' for v in sp['bins_occupied'])}; "
-        f"acceptance {sp['acceptance']:.0%}; chains stuck {sp['stuck_fraction']:.1%}",
-        f"  terms      {len(m.terms)}: " + " + ".join(t.label() for t in m.terms[:6])
-        + (" + ..." if len(m.terms) > 6 else ""),
-        f"  held-out   RMS {e['rms_deg']:.2f} deg, max {e['max_deg']:.2f} deg on "
-        f"{e['held_out']} samples (target {e['target_rms_deg']:g} deg)",
-        f"  held-out   U(fit)/U(sample) mean {f(h.get('u_ratio_mean'))}, 5th percentile "
-        f"{f(h.get('u_ratio_p05'))}",
-        f"  path       U(fit)/U(phi*) mean {f(c['u_ratio_mean'])}, min {f(c['u_ratio_min'])}; "
-        f"W ratio mean {f(c['w_ratio_mean'])}, min {f(c['w_ratio_min'])}; "
-        f"phi error RMS {c['phi_rms_deg']:.2f} deg",
-        f"  vs phi=0   phi = 0 infeasible at {c['phi0_infeasible_points']} of {c['points']} "
-        f"poses; U(fit)/U(0) at the worst feasible phi=0 pose "
-        f"{f(c['u_fit_over_u0_at_worst_phi0_point'], '.2f')}, over the feasible ones "
-        f"{f(c.get('u_fit_over_u0_min'), '.2f')}..{f(c.get('u_fit_over_u0_max'), '.2f')}",
-        f"  time       {out.timings.get('total_s', float('nan')):.1f} s",
-    ]
+    ref = out.reference
+    bls = c["baselines"]
+    name = m.report["path"]["name"]
+    lines = [f"rapidgen fit: {name} ({m.report['path']['poses']} poses), "
+             f"{m.samples} samples, seed {m.seed}", ""]
+    # Plain words first.
+    own = bls.get("own", {})
+    words = ("The rotation of the spray gun about its axis is chosen to keep the arm far from "
+             "its axis limits and singularities along the whole path.")
+    if own.get("feasible") and own.get("fit_over_baseline_at_its_worst"):
+        gain = own["fit_over_baseline_at_its_worst"]
+        words += (" At the target where the path's own rotation leaves the arm worst "
+                  f"conditioned, the fitted program is {gain:.1f}x better conditioned.")
+    elif own and not own.get("feasible"):
+        words += f" The path's own rotation cannot be run as given: {own.get('why')}."
+    z = bls.get("phi0", {})
+    if z and not z.get("feasible"):
+        words += f" phi = 0 is {z.get('why')}."
+    if c["fit_infeasible_points"] == 0:
+        words += (f" The fitted p(s) keeps every axis at least "
+                  f"{math.degrees(VERIFY_MARGIN):g} deg inside its range at every target and "
+                  f"reaches {c['u_ratio_geomean']:.1%} of the best smooth choice (geometric "
+                  f"mean; {c['u_ratio_min']:.1%} at its worst target).")
+    else:
+        words += (" The fitted p(s) cannot follow the best choice at "
+                  f"{c['fit_infeasible_points']} targets; use `rapidgen generate --baked`, "
+                  "which bakes the best choice.")
+    lines += [*textwrap.wrap(words, 96), ""]
+    lines.append(f"  reference  IK branch cfx={ref.cfx} ({_cfx_words(ref.cfx)}); worst U "
+                 f"{c['reference_worst_u']:.4f} m^3 at target {c['reference_worst_target']}; "
+                 f"{'within the axis speeds' if ref.speed_limited else 'EXCEEDS axis speeds'}"
+                 + (f", joint speed norm capped at {math.degrees(ref.qdot_cap):.0f} deg/s"
+                    if ref.qdot_cap else ""))
+    for b in ref.branches:
+        if b.cfx != ref.cfx:
+            lines.append(f"             cfx={b.cfx} lost: "
+                         f"{_name_point(b.reason, out.path, out.factor)}")
+    lines.append(f"  fit        {len(m.segments)} segment(s), {len(m.terms)} terms in the first; "
+                 f"held-out RMS {e['rms_deg']:.2f} deg (samples and reference points)")
+    lines.append(f"  vs ref     U(fit)/U(reference) geometric mean {c['u_ratio_geomean']:.3f}, "
+                 f"min {c['u_ratio_min']:.3f} at the targets ({c['u_ratio_min_dense']:.3f} "
+                 "between them)")
+    lines.append(f"  joint spd  peak |dq/dt| fit {c['peak_qdot_fit_deg_s']:.0f} deg/s, reference "
+                 f"{c['peak_qdot_reference_deg_s']:.0f} deg/s")
+    for key, b in bls.items():
+        if b["feasible"]:
+            lines.append(f"  vs {key:<7} ({b['label']}, cfx={b['cfx']}) U(fit)/U at its worst "
+                         f"target {_x(b['fit_over_baseline_at_its_worst'])}; fit below it at "
+                         f"{_pct(b['fit_below_share'])} of targets (reference: "
+                         f"{_pct(b['reference_below_share'])}); peak |dq/dt| "
+                         f"{b['peak_qdot_deg_s']:.0f} deg/s")
+        else:
+            lines.append(f"  vs {key:<7} ({b['label']}) {b['why']}")
+    lines.append(f"  time       {out.timings.get('total_s', float('nan')):.1f} s (reference "
+                 f"{out.timings.get('reference_s', float('nan')):.1f} s)")
     if output:
         lines.append(f"  wrote      {output}")
     return "\n".join(lines)

@@ -20,7 +20,9 @@ Angles are unwrapped along the family: the returned phi is continuous, not wrapp
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,6 +30,7 @@ from numpy.typing import NDArray
 from rapidgen.fit.task import Task
 
 FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
 
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
@@ -265,3 +268,348 @@ def track_phi(task: Task, s: FloatArray, phi_start: FloatArray, cfx: int,
     j = np.argmax(W, axis=1)
     phi0 = np.take_along_axis(cand, j[:, None], axis=1)[:, 0]
     return refine_maximum(task, s, phi0, cfx, half_width=offs[1] - offs[0])
+
+
+# ============================================================================ path-level reference
+#
+# The reference of issue 11: for every IK branch, the best smooth phi along the whole
+# (densified) path, by an exact shortest path over a phi grid (a ladder graph,
+# :mod:`rapidgen.fit.ladder`); the branch with the best total wins. It replaces "the first
+# point's family, followed" (:func:`choose_family`), which could fit across a fold of W(phi) or
+# commit to a branch that is worse further on.
+
+#: Grid of the path reference: 180 nodes, 2 deg.
+PATH_GRID = 180
+#: Nodes closer than this (rad) to an axis range end are excluded from the reference; the
+#: generated program is verified against the same margin.
+HARD_MARGIN = math.radians(1.0)
+#: TCP speed (m/s) the transitions are checked at when the path gives no times: RobotWare's
+#: v500, the default of ``rapidgen generate``.
+DEFAULT_PROGRAM_SPEED = 0.5
+#: Arc length (m) of the Gaussian that smooths the grid route (a staircase of 2 deg steps).
+SMOOTH_LENGTH = 0.015
+#: Points of the path whose nodes are computed at once (bounds the memory of a long path).
+CHUNK = 256
+#: Lower bound of the norm of dq/dphi (rad/rad): J_w n = z_tcp with unit z and columns of J_w
+#: unit vectors gives |n| >= 1/sqrt(6); so phi turns at most sqrt(6) times the fastest axis.
+_PHI_RATE_FACTOR = math.sqrt(6.0)
+
+AXIS_NAMES = ("axis 1", "axis 2", "axis 3", "axis 4", "axis 5", "axis 6")
+
+
+@dataclass
+class BranchOutcome:
+    """How one IK branch did in the path reference.
+
+    ``total``: the route's cost, sum over points of -log W weighted by arc length (inf when no
+    route exists); ``blocked_point``: the first (densified) point no route reaches, -1 if
+    none; ``reason``: a sentence for the report.
+    """
+
+    cfx: int
+    total: float
+    blocked_point: int
+    reason: str
+
+
+@dataclass
+class PathReference:
+    """The path-level reference along task points s[N, 5] (m, rad).
+
+    ``phi`` (rad, unwrapped, smoothed), ``W`` (U times the limit factor), ``U`` (plain
+    manipulability, m^3), ``q`` (rad) on branch ``cfx``; ``grid_phi`` the unsmoothed grid
+    route; ``branches`` how every branch did; ``speed_limited``: True when the route keeps
+    the joint motion between neighbours within the axis speeds (and the cap, if one was
+    given) at the programmed TCP speed; False when no such route exists and the reference
+    had to turn faster (then ``speed_note`` says so); ``qdot_cap`` (rad/s) the cap used.
+    """
+
+    cfx: int
+    s: FloatArray
+    phi: FloatArray
+    grid_phi: FloatArray
+    W: FloatArray
+    U: FloatArray
+    q: FloatArray
+    branches: list[BranchOutcome]
+    speed_limited: bool
+    qdot_cap: float | None
+    speed_note: str = ""
+
+    @property
+    def worst(self) -> int:
+        """Index of the point with the lowest U."""
+        return int(np.argmin(self.U))
+
+
+def _node_joints(task: Task, s: FloatArray, phis: FloatArray) -> FloatArray:
+    """q[n, 8, G, 6] (rad): all 8 IK branches at every (point, grid phi)."""
+    from rapidgen.robot import kinematics
+
+    T = task.pose(s[:, None, :], phis[None, :])
+    tool = np.asarray(task.tool_T, dtype=float)
+    Rt = tool[:3, :3].T
+    inv = np.eye(4)
+    inv[:3, :3] = Rt
+    inv[:3, 3] = -Rt @ tool[:3, 3]
+    q8 = kinematics.ik(task.robot, T @ inv)  # [n, G, 8, 6]
+    return np.ascontiguousarray(np.swapaxes(q8, 1, 2))
+
+
+def _node_cost(task: Task, q: FloatArray, margin: float) -> tuple[FloatArray, FloatArray]:
+    """(cost, W) of nodes q[..., 6]: cost = -log W, inf outside the ranges shrunk by margin.
+
+    W = U * prod tanh^2(d_i / m) as :meth:`Task.criterion_at` (m the task's limit margin),
+    computed here without the gradients the task's functions also return.
+    """
+    robot = task.robot
+    d = np.minimum(q - robot.q_min, robot.q_max - q)
+    with np.errstate(invalid="ignore"):
+        ok = np.all(d >= margin, axis=-1)
+    U = task.manipulability(np.nan_to_num(q))
+    ok &= U > 0
+    m = task.limit_margin
+    if m > 0:
+        logL = 2.0 * np.sum(np.log(np.tanh(np.where(ok[..., None], d, 1.0) / m)), axis=-1)
+    else:
+        logL = np.zeros(U.shape)
+    with np.errstate(divide="ignore"):
+        logW = np.log(np.where(ok, U, 1.0)) + logL
+    cost = np.where(ok, -logW, np.inf)
+    return cost, np.where(ok, np.exp(logW), 0.0)
+
+
+def _wrap_diff(d: NDArray[Any]) -> NDArray[Any]:
+    """A difference of two angles in (-pi, pi] moved into [-pi, pi] (two shifts, no remainder)."""
+    d = d - np.where(d > np.pi, 2 * np.pi, 0.0).astype(d.dtype)
+    return d + np.where(d < -np.pi, 2 * np.pi, 0.0).astype(d.dtype)
+
+
+def _wrap_pi(a: FloatArray) -> FloatArray:
+    return np.asarray(np.remainder(a + np.pi, 2 * np.pi) - np.pi, dtype=float)
+
+
+class _Nodes:
+    """Node costs and joints of a path, computed chunk by chunk as the ladder advances."""
+
+    def __init__(self, task: Task, s: FloatArray, phis: FloatArray, margin: float,
+                 branches: tuple[int, ...], weights: FloatArray) -> None:
+        self.task, self.s, self.phis, self.margin = task, s, phis, margin
+        self.branches = np.asarray(branches, dtype=np.int64)
+        self.weights = weights
+        self.start = -1
+        self.q: FloatArray = np.zeros((0,))
+        self.cost: FloatArray = np.zeros((0,))
+        self.prev_q: FloatArray | None = None  # the column before the current chunk
+        self.prev_cost: FloatArray | None = None
+
+    def _load(self, i: int) -> None:
+        if self.start >= 0 and self.start <= i < self.start + self.q.shape[0]:
+            return
+        if self.start >= 0 and i == self.start + self.q.shape[0]:
+            self.prev_q = self.q[-1]
+            self.prev_cost = self.cost[-1]
+        start = (i // CHUNK) * CHUNK
+        s = self.s[start:start + CHUNK]
+        q = _node_joints(self.task, s, self.phis)[:, self.branches]
+        cost, _ = _node_cost(self.task, q, self.margin)
+        self.start, self.q = start, q
+        self.cost = cost * self.weights[start:start + CHUNK, None, None]
+
+    def column(self, i: int) -> FloatArray:
+        self._load(i)
+        return self.cost[i - self.start]
+
+    def column_before(self, i: int) -> FloatArray:
+        """The cost column i - 1, while column i is the current one."""
+        if i == self.start and self.prev_cost is not None:
+            return self.prev_cost
+        self._load(i)
+        return self.cost[i - 1 - self.start]
+
+    def joints(self, i: int) -> FloatArray:
+        if self.start >= 0 and i == self.start - 1 and self.prev_q is not None:
+            return self.prev_q
+        self._load(i)
+        return self.q[i - self.start]
+
+    def columns(self) -> Iterator[FloatArray]:
+        for i in range(self.s.shape[0]):
+            yield self.column(i)
+
+
+def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH_GRID,
+                   margin: float = HARD_MARGIN, qdot_cap: float | None = None,
+                   branches: tuple[int, ...] = tuple(range(8)),
+                   smooth_length: float = SMOOTH_LENGTH) -> PathReference:
+    """The best smooth phi along the path s[N, 5] (m, rad) on every IK branch; the best branch.
+
+    ``dt[N - 1]`` (s): the time between neighbouring points at the programmed TCP speed. Nodes
+    are a grid of ``n_grid`` phi at every point, excluded where an axis is within ``margin``
+    (rad) of its range end; node cost -log W (W = U * limit factor) weighted by the arc length
+    around the point; an edge between neighbours is allowed where every axis moves at most its
+    speed times dt, plus the motion of one grid step (the grid's resolution), and, given
+    ``qdot_cap`` (rad/s), the joint speed norm stays within it. The route is exact on the grid
+    (dynamic programming) and deterministic. When no branch has such a route, the edges are
+    relaxed to any continuous motion and ``speed_limited`` is False. The grid route is then
+    smoothed with a Gaussian of ``smooth_length`` (m) of arc length where that keeps every
+    axis within the margin. Raises :class:`UserError` naming the first point and axis that stop
+    the best branch when no branch reaches every point.
+    """
+    from rapidgen.fit import ladder
+
+    s = np.asarray(s, dtype=float)
+    n = s.shape[0]
+    dt = np.asarray(dt, dtype=float).reshape(-1)
+    phis = phi_grid(n_grid)
+    step = 2 * np.pi / n_grid
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1) if n > 1 else np.zeros(0)
+    w = np.ones(n)
+    if n > 1:
+        seg = np.concatenate([[0.0], ds, [0.0]])
+        w = 0.5 * (seg[:-1] + seg[1:])
+        mean = float(np.mean(w))
+        w = w / mean if mean > 0 else np.ones(n)
+    w = np.maximum(w, 1e-3)
+    qd = np.asarray(task.robot.qd_max, dtype=float)
+    dt_max = float(np.max(dt)) if dt.size else 0.0
+    half = math.ceil(_PHI_RATE_FACTOR * float(np.max(qd)) * dt_max / step) + 1
+    half = max(1, min(half, n_grid // 2))
+
+    def run(limited: bool, cap: float | None) -> tuple[ladder.LadderResult, _Nodes]:
+        nodes = _Nodes(task, s, phis, margin, branches, w)
+        offs = ladder.band(half if limited else n_grid // 2)
+        G = n_grid
+        src = np.mod(np.arange(G)[:, None] - offs[None, :], G)
+
+        def edges(i: int) -> BoolArray:
+            ok = np.zeros((len(branches), G, offs.size), dtype=bool)
+            # Only branches with a usable node in both columns can have an allowed edge.
+            alive = np.flatnonzero(np.isfinite(nodes.column(i + 1)).any(axis=1)
+                                   & np.isfinite(nodes.column_before(i + 1)).any(axis=1))
+            if alive.size == 0:
+                return ok
+            qa = nodes.joints(i)[alive].astype(np.float32)        # [b, G, 6]
+            qb = nodes.joints(i + 1)[alive].astype(np.float32)
+            grid = np.abs(_wrap_diff(np.roll(qa, -1, axis=1) - qa))  # one grid step's motion
+            dq = np.abs(_wrap_diff(qb[:, :, None, :] - qa[:, src, :]))  # [b, G, K, 6]
+            slack = np.fmax(grid, np.roll(grid, 1, axis=1))[:, src, :]
+            if limited:
+                lim = (qd * dt[i]).astype(np.float32)
+                sub = np.all(dq <= lim + slack, axis=-1)
+                if cap is not None:
+                    sub &= (np.sqrt(np.einsum("bgka,bgka->bgk", dq, dq))
+                            <= cap * dt[i] + np.sqrt(np.einsum("bgka,bgka->bgk", slack, slack)))
+            else:
+                sub = np.all(dq <= np.float32(np.pi / 2) + slack, axis=-1)
+            ok[alive] = sub
+            return ok
+
+        # A small cost per grid step moved: among routes of equal W, the one that turns less.
+        ecost = 1e-6 * np.abs(offs).astype(float)
+        res = ladder.solve(nodes.columns(), n, offs, edges=edges, periodic=True,
+                           edge_cost=ecost)
+        return res, nodes
+
+    res, _ = run(True, qdot_cap)
+    speed_limited = True
+    note = ""
+    cap_used = qdot_cap
+    if not np.any(np.isfinite(res.total)) and qdot_cap is not None:
+        res, _ = run(True, None)
+        cap_used = None
+        note = ("no route keeps the joint speed norm within the cap "
+                f"{math.degrees(qdot_cap):.0f} deg/s; only the axis speeds are kept")
+    if not np.any(np.isfinite(res.total)):
+        res, _ = run(False, None)
+        speed_limited = False
+        cap_used = None
+        note = ("no route keeps every axis within its speed at the programmed TCP speed; "
+                "the reference turns faster where it must")
+    outcomes = _branch_outcomes(task, s, phis, margin, branches, res)
+    b = int(np.argmin(res.total))
+    if not math.isfinite(float(res.total[b])):
+        raise _unpaintable(task, s, phis, margin, branches, res)
+    grid_phi = phis[res.index[b, 0]] + step * np.cumsum(res.steps[b])
+    cfx = int(branches[b])
+    phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length)
+    W, U, q = task.criterion_at(s, phi, cfx)
+    return PathReference(cfx=cfx, s=s, phi=phi, grid_phi=grid_phi, W=W, U=U, q=q,
+                         branches=outcomes, speed_limited=speed_limited, qdot_cap=cap_used,
+                         speed_note=note)
+
+
+def _smooth_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float,
+                  length: float) -> FloatArray:
+    """The grid route smoothed along arc length, kept only where every axis stays in margin."""
+    from scipy.ndimage import gaussian_filter1d
+
+    from rapidgen.robot import kinematics
+
+    n = s.shape[0]
+    if n < 3 or length <= 0:
+        return phi.copy()
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    spacing = float(np.median(ds)) if np.any(ds > 0) else 0.0
+    if spacing <= 0:
+        return phi.copy()
+    sigma = length / spacing
+    smooth = np.asarray(gaussian_filter1d(phi, sigma, mode="nearest"), dtype=float)
+    q = task.ik(s, smooth, cfx)
+    ok = kinematics.within_limits(task.robot, q, margin)
+    return np.where(ok, smooth, phi)
+
+
+def _column_reason(task: Task, s_i: FloatArray, phis: FloatArray, margin: float,
+                   cfx: int) -> tuple[str, int | None]:
+    """Why no node of branch cfx at one point is usable: (words, axis index or None)."""
+    q = _node_joints(task, s_i[None, :], phis)[0, cfx]  # [G, 6]
+    reach = np.isfinite(q).all(axis=-1)
+    if not np.any(reach):
+        return "no rotation about the spray axis reaches the pose on this branch", None
+    lo = q < task.robot.q_min + margin
+    hi = q > task.robot.q_max - margin
+    out = (lo | hi) & reach[:, None]
+    axis = int(np.argmax(out.sum(axis=0)))
+    side = "lower" if lo[:, axis].sum() >= hi[:, axis].sum() else "upper"
+    return (f"every rotation about the spray axis puts {AXIS_NAMES[axis]} beyond its {side} "
+            f"range end (within {math.degrees(margin):.0f} deg)"), axis
+
+
+def _branch_outcomes(task: Task, s: FloatArray, phis: FloatArray, margin: float,
+                     branches: tuple[int, ...], res: Any) -> list[BranchOutcome]:
+    out: list[BranchOutcome] = []
+    best = float(np.min(res.total))
+    n = s.shape[0]
+    for b, cfx in enumerate(branches):
+        total = float(res.total[b])
+        blk = int(res.blocked[b])
+        if math.isfinite(total):
+            if total == best:
+                reason = "best total"
+            else:
+                # total is n * mean(-log W): the geometric mean of W against the winner's.
+                ratio = math.exp(-(total - best) / max(n, 1))
+                reason = f"geometric-mean W {ratio:.2f} of the winner's"
+        else:
+            words, _ = _column_reason(task, s[blk], phis, margin, cfx)
+            col = _node_joints(task, s[blk][None, :], phis)[0, cfx]
+            if np.any(np.isfinite(_node_cost(task, col, margin)[0])):
+                words = ("no continuous route reaches it within the axis speeds at the "
+                         "programmed TCP speed")
+            reason = f"stopped at path point {blk}: {words}"
+        out.append(BranchOutcome(cfx=int(cfx), total=total, blocked_point=blk, reason=reason))
+    return out
+
+
+def _unpaintable(task: Task, s: FloatArray, phis: FloatArray, margin: float,
+                 branches: tuple[int, ...], res: Any) -> Exception:
+    from rapidgen.errors import UserError
+
+    b = int(np.argmax(res.blocked))  # the branch that got furthest
+    blk = int(res.blocked[b])
+    words, _ = _column_reason(task, s[blk], phis, margin, int(branches[b]))
+    return UserError(f"the path is not paintable: on no IK branch does one rotation about the "
+                     f"spray axis per point reach every point within the axis ranges. The "
+                     f"branch that gets furthest (cfx={branches[b]}) stops at point {blk}: "
+                     f"{words}", None)
