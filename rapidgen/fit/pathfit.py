@@ -115,6 +115,45 @@ def dense_times(path: TaskPath, s_dense: FloatArray, factor: int, speed: float) 
 
 
 @dataclass
+class PathReferenceRun:
+    """The densified path, its baselines and its reference (see :func:`reference_and_baselines`)."""
+
+    factor: int
+    s_dense: FloatArray
+    dt: FloatArray
+    baselines: dict[str, baselines_mod.Baseline]
+    reference: reference.PathReference
+    timings: dict[str, float]
+
+
+def reference_and_baselines(task: Task, path: TaskPath, s_path: FloatArray, phi_own: FloatArray,
+                            speed: float = reference.DEFAULT_PROGRAM_SPEED) -> PathReferenceRun:
+    """Densify the path's task points s_path[N, 5] (m, rad; own rotations phi_own[N], rad),
+    compute the baselines there, and the path reference with the joint speed norm capped at
+    the best feasible baseline's peak (so the reference never turns the arm faster than the
+    careful programmer's program does; uncapped when no baseline is feasible)."""
+    t0 = time.perf_counter()
+    factor = densify_factor(s_path)
+    s_dense = reference.densify(s_path, factor)
+    dt = dense_times(path, s_dense, factor, speed)
+    own_dense = reference.densify(np.stack([phi_own] * 5, axis=1), factor)[:, 0]
+    bl_dense = baselines_mod.compute_baselines(task, s_dense, own_dense)
+    best = baselines_mod.best_feasible(bl_dense)
+    cap = None
+    if best is not None:
+        peak = baselines_mod.peak_joint_speed(best.q, dt)
+        cap = peak if math.isfinite(peak) and peak > 0 else None
+    t1 = time.perf_counter()
+    try:
+        ref = reference.path_reference(task, s_dense, dt, qdot_cap=cap)
+    except UserError as exc:
+        raise UserError(_name_point(exc.message, path, factor)) from None
+    return PathReferenceRun(factor=factor, s_dense=s_dense, dt=dt, baselines=bl_dense,
+                            reference=ref, timings={"baselines_s": t1 - t0,
+                                                    "reference_s": time.perf_counter() - t1})
+
+
+@dataclass
 class Verification:
     """The fit (all segments) against the reference along the densified path."""
 
@@ -205,27 +244,13 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     s_path, phi_own = task.task_of_pose(T)
     s_path[:, 3] = np.unwrap(s_path[:, 3])
     phi_own = np.unwrap(phi_own)
-    factor = densify_factor(s_path)
-    s_dense = reference.densify(s_path, factor)
-    dt = dense_times(path, s_dense, factor, speed)
-    idx_t = np.arange(len(path)) * factor
-
-    # Baselines on the densified path (their joint speeds are compared with the reference's).
-    own_dense = reference.densify(np.stack([phi_own] * 5, axis=1), factor)[:, 0]
-    bl_dense = baselines_mod.compute_baselines(task, s_dense, own_dense)
-    best = baselines_mod.best_feasible(bl_dense)
-    cap = None
-    if best is not None:
-        peak = baselines_mod.peak_joint_speed(best.q, dt)
-        cap = peak if math.isfinite(peak) and peak > 0 else None
-    timings["baselines_s"] = time.perf_counter() - t0
-    t1 = time.perf_counter()
     try:
-        ref = reference.path_reference(task, s_dense, dt, qdot_cap=cap)
+        pr = reference_and_baselines(task, path, s_path, phi_own, speed)
     except UserError as exc:
-        raise UserError(_name_point(exc.message, path, factor),
-                        SourcePos(file=source) if source else None) from None
-    timings["reference_s"] = time.perf_counter() - t1
+        raise UserError(exc.message, SourcePos(file=source) if source else None) from None
+    factor, s_dense, dt, bl_dense, ref = pr.factor, pr.s_dense, pr.dt, pr.baselines, pr.reference
+    idx_t = np.arange(len(path)) * factor
+    timings.update(pr.timings)
     bl = {k: _subsample(b, idx_t) for k, b in bl_dense.items()}
 
     # Hit-and-run around the reference where it sits on a maximum of W.
