@@ -405,7 +405,8 @@ def test_csv_generate_run_reaches_the_rewritten_poses_in_the_base_frame(tmp_path
     path = load_path(csv_file)
     assert np.allclose(path.p, T_PATH[:, :3, 3], atol=1e-9)  # mm -> m
     mods = codegen.generate(m, "audit.json", path,
-                            codegen.ProgramOptions(name="AudStroke", baked=baked))
+                            codegen.ProgramOptions(name="AudStroke", baked=baked,
+                                                   bake="fit"))
     files = []
     for md in mods:
         f = tmp_path / md.filename

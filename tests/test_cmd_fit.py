@@ -12,6 +12,7 @@ import pytest
 from rapidgen.cli.main import main
 from rapidgen.fit.modelfile import SCHEMA, load_model
 from rapidgen.fit.pathfit import fit_model
+from rapidgen.fit.segments import choose_segments
 from rapidgen.fit.task import Task
 from rapidgen.paths.cardoor import car_door_path
 from rapidgen.paths.csvfile import write_path_csv
@@ -37,17 +38,22 @@ def test_fit_writes_a_valid_model_of_the_car_door(door_model: Path) -> None:
     assert m.branch["cfx"] in range(8)
     assert "cfx=" in m.family["description"]
     e = m.errors
-    assert e["held_out"] == 60 and e["rms_deg"] > 0 and e["max_deg"] >= e["rms_deg"]
+    # Held out: a fifth of what was fitted (the reference's points and the kept samples).
+    assert e["held_out"] > 0 and e["rms_deg"] > 0 and e["max_deg"] >= e["rms_deg"]
     assert isinstance(e["warnings"], list)
     # The domain holds the whole path, and the fit's phi keeps every axis in range there.
     robot = load_robot()
     task = Task(robot, parse_tooldata(m.tooldata).tframe, task_R=m.task_rotation)
     s, _ = task.task_of_pose(car_door_path().matrices())
-    assert bool(m.in_domain(s).all())
-    q = task.ik(s, m.phi(s), m.branch["cfx"])
+    seg, usable = choose_segments(m, task, s, m.branch["cfx"])
+    assert usable.all()
+    q = task.ik(s, -m.p_segment(s, seg), m.branch["cfx"])
     assert np.all(task.within_limits(q))
     assert e["path"]["fit_infeasible_points"] == 0
-    assert 0 < e["path"]["u_ratio_mean"] <= 1.2
+    # Against the path-level reference, recomputed independently here (same task, same path).
+    ref_u = e["path"]["reference_worst_u"]
+    assert ref_u > 0 and np.min(task.manipulability(q)) >= 0.95 * ref_u
+    assert 0.98 <= e["path"]["u_ratio_geomean"] <= 1.05
 
 
 def test_fit_is_reproducible_with_a_seed(door_model: Path, tmp_path: Path) -> None:
@@ -66,7 +72,7 @@ def test_fit_reads_a_csv_path_and_prints_a_report(tmp_path: Path,
     assert main(["fit", "--path", str(csv), "--samples", "200", "--terms", "5",
                  "-o", str(out)]) == 0
     report = capsys.readouterr().out
-    assert "held-out" in report and "U(fit)/U(phi*)" in report and str(out) in report
+    assert "held-out" in report and "U(fit)/U(reference)" in report and str(out) in report
     m = load_model(out)
     assert len(m.terms) == 5
     assert m.report["path"]["poses"] == 31
@@ -108,7 +114,8 @@ def test_an_unreachable_path_is_refused(tmp_path: Path,
     code, err = _run_error(["fit", "--path", str(csv), "--samples", "100", "-o", str(out)],
                            capsys)
     assert code == 1
-    assert f"{csv}: error: no pose of the path is reachable" in err and "Traceback" not in err
+    assert f"{csv}: error: the path is not paintable" in err and "Traceback" not in err
+    assert "at target 1: no rotation about the spray axis reaches the pose" in err
     assert not out.exists()
     # One pose out of reach among reachable ones: that pose is named.
     door = car_door_path(n_points=9)
@@ -117,7 +124,7 @@ def test_an_unreachable_path_is_refused(tmp_path: Path,
     write_path_csv(TaskPath(p=p, q=door.q, t=door.t, name="one"), csv)
     code, err = _run_error(["fit", "--path", str(csv), "--samples", "100", "-o", str(out)],
                            capsys)
-    assert code == 1 and "pose 5 of the path" in err and "not reachable" in err
+    assert code == 1 and "not paintable" in err and "between target 4 and target 5" in err
     assert not out.exists()
 
 

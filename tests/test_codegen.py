@@ -270,9 +270,8 @@ def test_online_program_holds_the_path_and_planned_confdata(model: Any, path: Ta
 
 
 def test_baked_program_holds_the_rewritten_orientations(model: Any, path: TaskPath) -> None:
-    mods = codegen.render_program(model, path, options=codegen.ProgramOptions(baked=True,
-                                                                              speed="v200",
-                                                                              zone="z5"))
+    mods = codegen.render_program(model, path, options=codegen.ProgramOptions(
+        baked=True, speed="v200", zone="z5", bake="fit"))
     text = mods[0].text
     assert "RedTarget" not in text and "Check" not in text
     p, q, _ = robtargets(text)

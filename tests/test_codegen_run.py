@@ -525,9 +525,10 @@ def test_baked_and_split_programs_move_like_the_online_one(model: Model, path: T
         return _moves(ctrl)
 
     ref = run(codegen.ProgramOptions(name="Online"))
-    for opts in (codegen.ProgramOptions(name="Baked", baked=True),
+    for opts in (codegen.ProgramOptions(name="Baked", baked=True, bake="fit"),
                  codegen.ProgramOptions(name="Split", max_targets_per_module=2),
-                 codegen.ProgramOptions(name="BakedSplit", baked=True, max_targets_per_module=5),
+                 codegen.ProgramOptions(name="BakedSplit", baked=True, max_targets_per_module=5,
+                                        bake="fit"),
                  codegen.ProgramOptions(name="Slow", speed="257.5")):
         got = run(opts)
         v = 257.5 if opts.speed == "257.5" else 500.0
@@ -560,7 +561,7 @@ def test_check_stops_before_any_move_when_a_target_is_outside_the_loaded_model(
 
 @pytest.mark.parametrize("opts", [
     codegen.ProgramOptions(name="Online"),
-    codegen.ProgramOptions(name="Baked", baked=True),
+    codegen.ProgramOptions(name="Baked", baked=True, bake="fit"),
     codegen.ProgramOptions(name="Split", max_targets_per_module=4),
 ], ids=["online", "baked", "split"])
 def test_program_reaches_every_target_on_the_irb140_controller_model(
@@ -607,6 +608,8 @@ def test_end_to_end_fit_generate_run_on_the_car_door(tmp_path: Path,
         assert len(ctrl.motions) == len(path)
         m = load_model(model_file)
         T_new, _ = codegen.rewrite_poses(m, path.matrices())
+        if variant:  # --baked: the path-level reference for this path
+            T_new = codegen.program_poses(m, path, True, ctrl.robot)[0]
         ends = np.cumsum([mo.steps for mo in ctrl.motions]) - 1
         log = ctrl.joint_log()
         assert np.max(np.abs(log.xyz[ends] - path.p * 1000)) < 0.01

@@ -35,8 +35,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     src.add_argument("--car-door", action="store_true",
                      help="write the painting program for the built-in car-door S path")
     parser.add_argument("--baked", action="store_true",
-                        help="compute every target's orientation offline: the program calls "
-                             "no function per target")
+                        help="compute every target's orientation offline: the path-level "
+                             "reference (the best smooth phi for this path, what the fit "
+                             "approximates); the program calls no function per target")
     parser.add_argument("--speed", default="v500", metavar="SPEEDDATA",
                         help="speed of the painting moves: a predefined speeddata (default "
                              "v500) or a TCP speed in mm/s such as 257")

@@ -319,15 +319,21 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
 
 
 def _name_point(message: str, path: TaskPath, factor: int) -> str:
-    """Replace 'point N' of the densified path in a reference message by the path's target."""
+    """Replace 'at point N' of the densified path in a reference message by the path's
+    target (or 'between' two targets for an interpolated point)."""
     import re
 
-    def sub(m: re.Match[str]) -> str:
-        k = int(m.group(1)) // factor
-        name = (f"robtarget {path.target_names[k]}" if k < len(path.target_names)
+    def name(k: int) -> str:
+        return (f"robtarget {path.target_names[k]}" if k < len(path.target_names)
                 else f"target {k + 1}")
-        return name if int(m.group(1)) % factor == 0 else f"between {name} and the next"
-    return re.sub(r"point (\d+)", sub, message)
+
+    def sub(m: re.Match[str]) -> str:
+        i = int(m.group(1))
+        k = i // factor
+        if i % factor == 0:
+            return f"at {name(k)}"
+        return f"between {name(k)} and {name(k + 1)}"
+    return re.sub(r"at (?:path )?point (\d+)", sub, message)
 
 
 def _subsample(b: baselines_mod.Baseline, idx: NDArray[np.int64]) -> baselines_mod.Baseline:

@@ -84,7 +84,7 @@ from numpy.typing import NDArray
 
 from rapidgen import __version__
 from rapidgen.errors import SourcePos, UserError
-from rapidgen.fit.modelfile import Model, dumps_model, task_of_pose
+from rapidgen.fit.modelfile import Model, Segment, dumps_model, task_of_pose
 from rapidgen.paths.taskpath import TaskPath
 from rapidgen.rapid.formatting import (
     UNUSED_EXTAX,
@@ -131,6 +131,9 @@ ZYZ_EPS = 1e-7
 
 DEFAULT_MAX_TARGETS_PER_MODULE = 1000
 
+#: Sources of a baked program's orientations (ProgramOptions.bake).
+BAKE_SOURCES = ("reference", "fit")
+
 
 # ----------------------------------------------------------------------------- the model
 
@@ -171,7 +174,7 @@ def si_to_rapid(s: FloatArray) -> FloatArray:
 _U_NAMES = ("ux", "uy", "uz", "ups", "uth")
 
 
-def _p_function_body(model: Model) -> dict[str, Any]:
+def _p_function_body(model: Model | Segment, psi_offset: str = "PsiOffset") -> dict[str, Any]:
     """The statements of RedP as RAPID text pieces (numbers already formatted).
 
     Units are folded into the constants: u = (s_rapid - centre_rapid) / scale_rapid is the same
@@ -199,7 +202,7 @@ def _p_function_body(model: Model) -> dict[str, Any]:
             continue
         scale = format_num(h_r[i], f"{comp[i]} scale")
         if i == 3:
-            norm_lines.append(f"ups := PsiOffset(psi) / {scale};")
+            norm_lines.append(f"ups := {psi_offset}(psi) / {scale};")
             continue
         norm_lines.append(f"{_U_NAMES[i]} := {_offset_expr(comp[i], c_r[i])} / {scale};")
     psi_centres = []
@@ -440,9 +443,38 @@ def render_redundancy(model: Model, source: str = "<model>",
         "tool_cos": format_num(math.cos(math.radians(TOOL_TOL_DEG) / 2)),
         "zyz_eps": format_num(ZYZ_EPS),
         "p": _p_function_body(model),
+        "segs": _segment_ctx_list(model, names),
+        "seg_min": [_bounds(sg.domain_min, False) for sg in model.segments],
+        "seg_max": [_bounds(sg.domain_max, True) for sg in model.segments],
     }
     text = make_environment().get_template("redundancy.mod.j2").render(**ctx)
     return GeneratedModule(names.module, text)
+
+
+def _bounds(v: FloatArray, up: bool) -> str:
+    """A domain bound (m, rad) as a RAPID array row in mm and deg, rounded outwards."""
+    what = "domain max" if up else "domain min"
+    return "[" + ",".join(_outward(x, up, what) for x in si_to_rapid(v)) + "]"
+
+
+def _segment_ctx_list(model: Model, names: RedundancyNames) -> list[dict[str, Any]]:
+    """Template context of the segments after the first ([] for a one-segment model)."""
+    out = []
+    for k, sg in enumerate(model.extra_segments, start=2):
+        name = f"{names.p}_{k}"
+        psi_off = f"PsiOffset_{k}"
+        check_identifier(name, "segment function name")
+        c = si_to_rapid(sg.normalisation.center)
+        h = si_to_rapid(sg.normalisation.scale)
+        body = _p_function_body(sg, psi_off)
+        body["terms_comment"] = [_ascii(
+            f"{nm}: centre {c[i]:.7g}, scale {h[i]:.7g}")
+            for i, nm in enumerate(("x", "y", "z", "psi", "theta"))]
+        tg = sg.info.get("targets") if isinstance(sg.info, dict) else None
+        out.append({"number": format_int(k), "name": name, "psi_offset": psi_off, "p": body,
+                    "targets": (f"{tg[0]} to {tg[1]}" if isinstance(tg, list) and len(tg) == 2
+                                else "?")})
+    return out
 
 
 # ----------------------------------------------------------------------------- Python mirror
@@ -489,6 +521,49 @@ def rewrite_poses(model: Model, T_base: FloatArray) -> tuple[FloatArray, FloatAr
     T_new = T_base.copy()
     T_new[..., :3, :3] = R_task @ matrix_from_zyz(np.stack([s[..., 3], s[..., 4], phi], axis=-1))
     return T_new, s
+
+
+def program_poses(model: Model, path: TaskPath, baked: bool, robot: Robot
+                  ) -> tuple[FloatArray, NDArray[np.int64], int | None]:
+    """The TCP poses a program runs (m, base frame), each target's model segment (0-based) and
+    the IK branch to plan on.
+
+    Online: phi = -p(s) with the segment of every target chosen offline
+    (:func:`rapidgen.fit.segments.choose_segments`); a target outside every segment's domain or
+    where the fitted phi leaves an axis within the verification margin is refused, naming it.
+    Baked: the path-level reference for this path (what the fit was fitted to), on its branch.
+    """
+    from rapidgen.fit.segments import VERIFY_MARGIN, choose_segments
+    from rapidgen.fit.strategies import reference_phi, rotation_with_phi, task_for_model
+
+    T_base = path.matrices()
+    cfx = model.branch.get("cfx")
+    cfx_i = int(cfx) if isinstance(cfx, int) else None
+    task = task_for_model(model, robot)
+    if baked:
+        phi, cfx_ref = reference_phi(model, path, robot)
+        s = task_coordinates(model, T_base)
+        T_new = T_base.copy()
+        T_new[:, :3, :3] = rotation_with_phi(task, s, phi)
+        return T_new, np.zeros(len(path), dtype=np.int64), cfx_ref
+    if not model.extra_segments:
+        T_new, s = rewrite_poses(model, T_base)
+        return T_new, np.zeros(len(path), dtype=np.int64), cfx_i
+    s = task_coordinates(model, T_base)
+    seg, usable = choose_segments(model, task, s, cfx_i if cfx_i is not None else 0,
+                                  VERIFY_MARGIN)
+    if not np.all(usable):
+        k = int(np.argmin(usable))
+        inside = [i for i in range(len(model.segments)) if model.in_segment(s[k], i, 1e-6)]
+        why = ("it is outside the domain of every segment of the model" if not inside else
+               f"the fitted phi of segment(s) {', '.join(str(i + 1) for i in inside)} puts an "
+               f"axis within {math.degrees(VERIFY_MARGIN):g} deg of its range end")
+        raise UserError(f"path target {k + 1}: {why}; fit the model on this path, or use "
+                        "--baked (the path-level reference)")
+    phi = -model.p_segment(s, seg)
+    T_new = T_base.copy()
+    T_new[:, :3, :3] = rotation_with_phi(task, s, phi)
+    return T_new, seg, cfx_i
 
 
 def plan_configurations(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray,
@@ -545,6 +620,9 @@ class ProgramOptions:
     tool_name: str = "tSprayGun"
     wobj_name: str = "wobjPaint"
     max_targets_per_module: int = DEFAULT_MAX_TARGETS_PER_MODULE
+    #: What a baked program holds: the path-level reference for this path ("reference", the
+    #: yardstick the fit was fitted to) or the fitted p(s) evaluated offline ("fit").
+    bake: str = "reference"
 
     def checked(self, path_name: str) -> ProgramOptions:
         """Validated options, with the program name made from the path's name if not given."""
@@ -567,8 +645,10 @@ class ProgramOptions:
             name = sanitise_identifier(path_name, "path name", max_length=MAX_PROGRAM_NAME)
         check_identifier(self.tool_name, "tooldata name")
         check_identifier(self.wobj_name, "wobjdata name")
+        if self.bake not in BAKE_SOURCES:
+            raise UserError(f"bake {self.bake!r}: one of {', '.join(BAKE_SOURCES)}")
         return ProgramOptions(name, self.speed, self.zone, self.baked, self.tool_name,
-                              self.wobj_name, self.max_targets_per_module)
+                              self.wobj_name, self.max_targets_per_module, self.bake)
 
 
 #: Longest program name: leaves room for the suffixes of the names made from it.
@@ -596,6 +676,8 @@ class _Segment:
     targets: list[str]
     first: bool
     last: bool
+    seg_array: str | None = None
+    seg_values: list[str] | None = None
 
     @property
     def count(self) -> int:
@@ -629,11 +711,10 @@ def render_program(model: Model, path: TaskPath, source: str = "<model>",
     wobj = _parse_wobj(model, source)
     robot = robot or load_robot(model.robot_file)
     T_base = path.matrices()
-    cfx = model.branch.get("cfx")
     try:
-        T_new, _ = rewrite_poses(model, T_base)
-        _, conf = plan_configurations(robot, T_new, tool.tframe,
-                                      int(cfx) if isinstance(cfx, int) else None)
+        T_new, seg_of, cfx_plan = program_poses(
+            model, path, opts.baked and opts.bake == "reference", robot)
+        _, conf = plan_configurations(robot, T_new, tool.tframe, cfx_plan)
     except UserError as exc:
         if path.source and path.source != "built-in" and exc.pos.file is None:
             raise UserError(exc.message, SourcePos(path.source)) from None
@@ -648,12 +729,16 @@ def render_program(model: Model, path: TaskPath, source: str = "<model>",
     chunk = opts.max_targets_per_module
     pieces = [literals[i:i + chunk] for i in range(0, len(literals), chunk)]
     single = len(pieces) == 1
+    multi = bool(model.extra_segments) and not opts.baked
     segments = []
     for k, piece in enumerate(pieces):
         base = prog if single else f"{prog}_{k + 1}"
         segments.append(_Segment(module=prog if single else base, array=f"p{base}",
                                  check_proc=f"{base}Check", run_proc=f"{base}Run",
-                                 targets=piece, first=k == 0, last=k == len(pieces) - 1))
+                                 targets=piece, first=k == 0, last=k == len(pieces) - 1,
+                                 seg_array=f"s{base}" if multi else None,
+                                 seg_values=[format_int(int(v) + 1) for v in
+                                             seg_of[k * chunk:k * chunk + len(piece)]]))
     # A speed given in mm/s becomes the program's own speeddata, with the orientation and
     # external-axis speeds of RobotWare's predefined speeddata (v500 = [500, 500, 5000, 1000]).
     v_custom = custom_speed(opts.speed) if opts.speed not in PREDEFINED_SPEEDS else None
@@ -667,10 +752,13 @@ def render_program(model: Model, path: TaskPath, source: str = "<model>",
         if not single:
             all_names.append(seg.module)
         all_names += [seg.array, seg.run_proc] + ([] if opts.baked else [seg.check_proc])
+        if seg.seg_array:
+            all_names.append(seg.seg_array)
     for nm in all_names:
         check_identifier(nm, "generated name")
     check_unique(all_names + names.all(), "program names")
-    variant = ("baked: orientations computed offline, no function call per target"
+    variant = ((f"baked: {'the path-level reference' if opts.bake == 'reference' else 'p(s)'}"
+                "'s orientations computed offline, no function call per target")
                if opts.baked else
                f"online: {names.target} sets phi = -p(s) on the controller before each move")
     src = Path(path.source).name if path.source else "built-in"
@@ -734,7 +822,7 @@ def _segment_ctx(seg: _Segment, offset: int) -> dict[str, Any]:
             "movej": movej, "final_fine": final_fine, "loop": loop_from <= loop_to,
             "loop_from": format_int(loop_from), "loop_to": format_int(loop_to),
             "last_index": format_int(n), "offset": offset, "first": seg.first,
-            "last": seg.last}
+            "last": seg.last, "seg_array": seg.seg_array, "seg_values": seg.seg_values or []}
 
 
 def generate(model: Model, source: str = "<model>", path: TaskPath | None = None,
