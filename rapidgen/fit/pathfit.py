@@ -71,8 +71,13 @@ LOSS_ITERATIONS = 3
 DEFAULT_MAX_DEGREE = 3
 
 
-#: Largest distance (m) between neighbouring points of the densified path.
-DENSE_SPACING = 0.005
+#: Largest distance (m) between neighbouring points of the densified path. Not finer: the
+#: reference's 2 deg grid must be fine against the joint motion the axis speeds allow between
+#: neighbours (at 5 mm and 0.5 m/s one grid step is worth ~100 deg/s of joint speed); between
+#: these points the fit is checked on a ``VERIFY_DENSIFY`` times finer path.
+DENSE_SPACING = 0.02
+#: Points between neighbours of the densified path where the fit's axis ranges are checked.
+VERIFY_DENSIFY = 4
 #: At most this many points per path segment in the densified path.
 MAX_DENSIFY = 4
 #: Verification (issue 11 targets): every axis this far (rad) inside its range ...
@@ -297,6 +302,18 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     feas = within_limits(robot, q_fit, VERIFY_MARGIN)
     U_fit = np.where(feas, task.manipulability(np.nan_to_num(q_fit)), 0.0)
     ver = Verification(phi_fit=phi_fit, U_fit=U_fit, q_fit=q_fit, feasible=feas, segment=seg_of)
+    s_fine = reference.densify(s_dense, VERIFY_DENSIFY)
+    fine_bad = 0
+    if pieces and s_fine.shape[0] > s_dense.shape[0]:
+        seg_f = np.repeat(seg_of, VERIFY_DENSIFY)[:s_fine.shape[0]]
+        phi_f = np.zeros(s_fine.shape[0])
+        for k, pc in enumerate(pieces):
+            m = seg_f == k
+            phi_f[m] = pc.fr.phi(s_fine[m])
+        fine_bad = int(np.sum(~within_limits(robot, task.ik(s_fine, phi_f, ref.cfx), 0.0)))
+    if fine_bad:
+        warnings.append(f"between the checked points the fitted p(s) puts an axis out of range "
+                        f"at {fine_bad} of {s_fine.shape[0]} interpolated poses")
     if not np.all(feas):
         k = int(np.argmin(feas))
         warnings.append(f"the fitted p(s) puts an axis within {math.degrees(VERIFY_MARGIN):g} "
@@ -437,11 +454,10 @@ def _build_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str,
     first = pieces[0]
     fr = first.fr
     conf0 = _conf(robot, ref.q[0])
-    infos = [{"targets": [pc.a // factor + 1, -(-pc.b // factor) + 1],
-              "u_ratio_min": pc.ratio_min, "u_ratio_geomean": pc.geomean,
-              "verified": pc.ok} for pc in pieces]
-    for inf in infos:
-        inf["targets"][1] = min(inf["targets"][1], len(path))
+    infos: list[dict[str, Any]] = [
+        {"targets": [pc.a // factor + 1, min(-(-pc.b // factor) + 1, len(path))],
+         "u_ratio_min": pc.ratio_min, "u_ratio_geomean": pc.geomean, "verified": pc.ok}
+        for pc in pieces]
     extra = [Segment(domain_min=pc.lo, domain_max=pc.hi, normalisation=pc.fr.normalisation,
                      terms=pc.fr.terms, coefs=pc.fr.coefs, info=infos[k])
              for k, pc in enumerate(pieces)][1:] if len(pieces) > 1 else []

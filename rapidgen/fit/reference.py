@@ -288,6 +288,9 @@ HARD_MARGIN = math.radians(1.0)
 DEFAULT_PROGRAM_SPEED = 0.5
 #: Arc length (m) of the Gaussian that smooths the grid route (a staircase of 2 deg steps).
 SMOOTH_LENGTH = 0.015
+#: Fraction of one grid step's joint motion allowed on top of the axis speeds between
+#: neighbours (the grid's resolution): 1 would let a route climb one node per point for free.
+SLACK = 0.5
 #: Points of the path whose nodes are computed at once (bounds the memory of a long path).
 CHUNK = 256
 #: Lower bound of the norm of dq/dphi (rad/rad): J_w n = z_tcp with unit z and columns of J_w
@@ -493,7 +496,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             qb = nodes.joints(i + 1)[alive].astype(np.float32)
             grid = np.abs(_wrap_diff(np.roll(qa, -1, axis=1) - qa))  # one grid step's motion
             dq = np.abs(_wrap_diff(qb[:, :, None, :] - qa[:, src, :]))  # [b, G, K, 6]
-            slack = np.fmax(grid, np.roll(grid, 1, axis=1))[:, src, :]
+            slack = SLACK * np.fmax(grid, np.roll(grid, 1, axis=1))[:, src, :]
             if limited:
                 lim = (qd * dt[i]).astype(np.float32)
                 sub = np.all(dq <= lim + slack, axis=-1)
@@ -613,3 +616,18 @@ def _unpaintable(task: Task, s: FloatArray, phis: FloatArray, margin: float,
                      f"spray axis per point reach every point within the axis ranges. The "
                      f"branch that gets furthest (cfx={branches[b]}) stops at point {blk}: "
                      f"{words}", None)
+
+
+def paintable(task: Task, s: FloatArray, margin: float = HARD_MARGIN,
+              n_grid: int = PATH_GRID) -> tuple[bool, int]:
+    """(True, cfx) when on one IK branch some phi of the grid reaches every point of s[N, 5]
+    with every axis at least ``margin`` inside its range (issue 11's definition, with the
+    reference's margin); else (False, the branch that reaches most points)."""
+    phis = phi_grid(n_grid)
+    count = np.zeros(8, dtype=np.int64)
+    for a in range(0, s.shape[0], CHUNK):
+        q = _node_joints(task, np.asarray(s[a:a + CHUNK], dtype=float), phis)
+        cost, _ = _node_cost(task, q, margin)
+        count += np.isfinite(cost).any(axis=2).sum(axis=0)
+    b = int(np.argmax(count))
+    return bool(count[b] == s.shape[0]), b
