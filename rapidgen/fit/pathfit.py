@@ -92,6 +92,11 @@ SAMPLE_TOLERANCE = math.radians(15.0)
 MIN_SEGMENT = 12
 #: At most this many segments in a model.
 MAX_SEGMENTS = 64
+#: Angle stretches tried by the whole path's term selection, and whether its normalisation is
+#: refined afterwards (rapidgen.fit.fitting). The reference points make the data single-valued,
+#: so the refinement (4-6 s of a 5000-sample fit) buys little: benchmarks/random_panels.py.
+FIT_STRETCHES = (1.0, 2.0)
+FIT_REFINE = False
 #: Terms of a segment's p(s) after the first split (a short piece needs few).
 SEGMENT_MAX_TERMS = 10
 
@@ -410,8 +415,8 @@ def _fit_segments(task: Task, s: FloatArray, ref: reference.PathReference, samp_
         fr = fit_p(S, P, blo, bhi, max_terms=(DEFAULT_MAX_TERMS if first
                                               else SEGMENT_MAX_TERMS),
                    rng=np.random.default_rng(rng.integers(2**32)),
-                   angle_stretches=((1.0,) if not first else (1.0, 2.0, 4.0)),
-                   refine=first, **kw)
+                   angle_stretches=((1.0,) if not first else FIT_STRETCHES),
+                   refine=first and FIT_REFINE, **kw)
         phi = ref.phi[idx] + _wrap(fr.phi(s[idx]) - ref.phi[idx])
         good, r, _, _ = _segment_ok(task, s, phi, ref, idx)
         return _Piece(a, b, fr, blo, bhi, good, float(np.min(r)), _geomean(r))

@@ -476,12 +476,16 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     w = np.maximum(w, 1e-3)
     qd = np.asarray(task.robot.qd_max, dtype=float)
     dt_max = float(np.max(dt)) if dt.size else 0.0
-    half = math.ceil(_PHI_RATE_FACTOR * float(np.max(qd)) * dt_max / step) + 1
-    half = max(1, min(half, n_grid // 2))
+
+    def band_for(cap: float | None) -> int:
+        # The joint speed norm bounds every axis speed, so a cap bounds phi's rate too.
+        rate = float(np.max(qd)) if cap is None else min(float(np.max(qd)), cap)
+        h = math.ceil(_PHI_RATE_FACTOR * rate * dt_max / step) + 1
+        return max(1, min(h, n_grid // 2))
 
     def run(limited: bool, cap: float | None) -> tuple[ladder.LadderResult, _Nodes]:
         nodes = _Nodes(task, s, phis, margin, branches, w)
-        offs = ladder.band(half if limited else n_grid // 2)
+        offs = ladder.band(band_for(cap) if limited else n_grid // 2)
         G = n_grid
         src = np.mod(np.arange(G)[:, None] - offs[None, :], G)
 
