@@ -96,8 +96,7 @@ def one(seed: int, robot: Robot, samples: int) -> dict[str, object] | None:
         row.update(delivered=False, why=f"generate/run: {exc}")
         return row
     row["delivered"] = True
-    idx = out.target_index
-    U_ref = out.reference.U[idx]
+    U_ref = out.reference_targets.U
     r = U_exec / U_ref
     row["geomean"] = float(np.exp(np.mean(np.log(np.maximum(r, 1e-12)))))
     row["worst"] = float(np.min(r))

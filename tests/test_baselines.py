@@ -60,7 +60,7 @@ def _door_with_own_phi(c: float, n: int = 15) -> tuple[TaskPath, np.ndarray]:
 
 def test_each_baseline_is_what_it_says_on_a_path_where_it_is_known() -> None:
     c = math.radians(-60.0)
-    path, s = _door_with_own_phi(c)
+    path, _s = _door_with_own_phi(c)
     task = _task()
     s2, phi_own = task.task_of_pose(path.matrices())
     np.testing.assert_allclose(phi_own, c, atol=1e-9)      # the path's own rotation is c
@@ -142,7 +142,7 @@ def test_a_random_panel_the_first_point_family_got_wrong_runs_at_its_reference()
     q = np.radians(log.joints[ends])
     J = kinematics.jacobian(out.task.robot, q, out.task.tool_T)
     np.testing.assert_allclose(np.abs(np.linalg.det(J)), U_exec, rtol=1e-4)
-    U_ref = out.reference.U[out.target_index]
+    U_ref = out.reference_targets.U
     r = U_exec / U_ref
     assert float(np.exp(np.mean(np.log(r)))) >= 0.98 and float(r.min()) >= 0.95
     for b in out.baselines.values():

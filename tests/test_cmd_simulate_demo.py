@@ -39,8 +39,8 @@ def test_demo_summary_equals_its_csvs(demo_dir: Path) -> None:
     summary = json.loads((demo_dir / "summary.json").read_text())
     fit = read_strategy_csv((demo_dir / "fit.csv").read_text())
     phi0 = read_strategy_csv((demo_dir / "phi0.csv").read_text())
-    assert np.nanmin(fit["ratio_to_family_max"]) == pytest.approx(summary["ratio_min"], rel=1e-5)
-    assert np.nanmean(fit["ratio_to_family_max"]) == pytest.approx(summary["ratio_mean"],
+    assert np.nanmin(fit["ratio_to_reference"]) == pytest.approx(summary["ratio_min"], rel=1e-5)
+    assert np.nanmean(fit["ratio_to_reference"]) == pytest.approx(summary["ratio_mean"],
                                                                     rel=1e-5)
     assert np.nanmax(fit["qdot_norm"]) == pytest.approx(summary["peak_qdot_fit_deg_s"], rel=1e-4)
     assert np.mean(phi0["feasible"]) == pytest.approx(summary["phi0_feasible_fraction"])

@@ -109,7 +109,7 @@ def test_joint_speed_is_the_time_derivative_of_the_joints(sim) -> None:  # type:
 
 def test_summary_numbers_equal_the_csvs(sim) -> None:  # type: ignore[no-untyped-def]
     cols = {n: read_strategy_csv(strategy_csv(sim, n)) for n in STRATEGIES}
-    ratio = cols["fit"]["ratio_to_family_max"]
+    ratio = cols["fit"]["ratio_to_reference"]
     assert np.nanmean(ratio) == pytest.approx(sim.summary["ratio_mean"], rel=1e-5)
     assert np.nanmin(ratio) == pytest.approx(sim.summary["ratio_min"], rel=1e-5)
     U0, Uf = cols["phi0"]["manipulability"], cols["fit"]["manipulability"]
@@ -136,7 +136,7 @@ def test_plots_are_written_and_non_empty(sim, tmp_path: Path) -> None:  # type: 
     from rapidgen.sim.plots import plot_all
 
     out = plot_all(sim, tmp_path, door=True)
-    assert set(out) == {"manipulability", "joint_speed", "axis_speeds", "ellipsoids"}
+    assert set(out) == {"manipulability", "joint_speed", "axis_speeds", "ellipsoids", "baselines"}
     for p in out.values():
         data = p.read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000

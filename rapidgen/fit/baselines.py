@@ -78,13 +78,34 @@ class Baseline:
                 f"first at {name}, where it {what}")
 
 
+def _joints8(task: Task, s: FloatArray, phi: FloatArray) -> FloatArray:
+    """q[8, N, 6] (rad): every IK branch of (s[N, 5], phi[N]) from one batched solve."""
+    from rapidgen.robot import kinematics
+
+    T = task.pose(s, phi)
+    inv = np.linalg.inv(np.asarray(task.tool_T, dtype=float))
+    return np.ascontiguousarray(np.moveaxis(kinematics.ik(task.robot, T @ inv), -2, 0))
+
+
 def _evaluate(task: Task, s: FloatArray, phi: FloatArray) -> tuple[FloatArray, FloatArray,
                                                                     BoolArray]:
     """(q[8, N, 6], U[8, N], feasible[8, N]) of phi[N] at s[N, 5] on every branch."""
-    q = np.stack([task.ik(s, phi, c) for c in range(8)])
+    q = _joints8(task, s, phi)
     ok = task.within_limits(q)
     U = np.where(ok, task.manipulability(np.nan_to_num(q)), 0.0)
     return q, U, ok
+
+
+def evaluate_at(task: Task, s: FloatArray, phi: FloatArray, base: Baseline) -> Baseline:
+    """The baseline ``base`` (its name and branch) with rotations phi[M] at other points s[M, 5]
+    (rad, m): e.g. between the targets."""
+    q = task.ik(s, phi, base.cfx)
+    ok = task.within_limits(q)
+    U = np.where(ok, task.manipulability(np.nan_to_num(q)), 0.0)
+    first = int(np.argmin(ok)) if not np.all(ok) else -1
+    return Baseline(name=base.name, label=base.label, cfx=base.cfx,
+                    phi=np.asarray(phi, dtype=float), q=q, U=U, feasible=ok, first_bad=first,
+                    bad_axis=None)
 
 
 def _pick(q: FloatArray, U: FloatArray, ok: BoolArray) -> int:
@@ -112,28 +133,46 @@ def _baseline(name: str, task: Task, s: FloatArray, phi: FloatArray, q8: FloatAr
 
 
 def best_constant_phi(task: Task, s: FloatArray, n_grid: int = CONST_GRID,
-                      chunk: int = 512) -> tuple[float, int, float]:
+                      chunk: int = 256, coarse_points: int = 400, candidates: int = 12
+                      ) -> tuple[float, int, float]:
     """(phi, cfx, worst U) of the best constant phi (module docstring) on targets s[N, 5].
 
-    Evaluated on a grid of ``n_grid`` phi; a phi feasible at every target always beats one
-    that is not; among infeasible ones the one reaching most targets. worst U is 0 when none is
-    feasible everywhere.
+    Every (branch, grid phi) is scored on an evenly spaced subset of at most
+    ``coarse_points`` targets; the ``candidates`` best are then evaluated at every target.
+    A phi feasible at every target always beats one that is not; among infeasible ones the one
+    reaching most targets wins. worst U is 0 when none is feasible everywhere.
     """
-    phis = -np.pi + 2 * np.pi * np.arange(n_grid) / n_grid
-    worst = np.full((8, n_grid), np.inf)
-    count = np.zeros((8, n_grid), dtype=np.int64)
     from rapidgen.fit.reference import _node_joints
 
-    for a in range(0, s.shape[0], chunk):
-        q = _node_joints(task, s[a:a + chunk], phis)  # [n, 8, G, 6]
+    phis = -np.pi + 2 * np.pi * np.arange(n_grid) / n_grid
+    n = s.shape[0]
+
+    def score(pts: FloatArray) -> tuple[FloatArray, NDArray[np.int64]]:
+        worst = np.full((8, n_grid), np.inf)
+        count = np.zeros((8, n_grid), dtype=np.int64)
+        for a in range(0, pts.shape[0], chunk):
+            q = _node_joints(task, pts[a:a + chunk], phis)  # [n, 8, G, 6]
+            ok = task.within_limits(q)
+            U = np.where(ok, task.manipulability(np.nan_to_num(q)), 0.0)
+            worst = np.minimum(worst, U.min(axis=0))
+            count += ok.sum(axis=0)
+        m = pts.shape[0]
+        return np.where(count == m, worst, -2.0 + count / max(m, 1)), count
+
+    sub = s[np.unique(np.linspace(0, n - 1, min(n, coarse_points)).round().astype(int))]
+    sc, _ = score(sub)
+    order = np.argsort(-sc, axis=None)[:candidates]
+    best: tuple[float, int, int, float] | None = None  # (score, b, j, worst)
+    for flat in order:
+        b, j = np.unravel_index(int(flat), sc.shape)
+        q = task.ik(s, np.full(n, phis[j]), int(b))
         ok = task.within_limits(q)
         U = np.where(ok, task.manipulability(np.nan_to_num(q)), 0.0)
-        worst = np.minimum(worst, U.min(axis=0))
-        count += ok.sum(axis=0)
-    n = s.shape[0]
-    score = np.where(count == n, worst, -1.0 + count / max(n, 1) - 1.0)
-    b, j = np.unravel_index(int(np.argmax(score)), score.shape)
-    return float(phis[j]), int(b), float(max(worst[b, j], 0.0) if count[b, j] == n else 0.0)
+        val = float(U.min()) if ok.all() else -2.0 + float(ok.mean())
+        if best is None or val > best[0]:
+            best = (val, int(b), int(j), float(U.min()) if ok.all() else 0.0)
+    assert best is not None
+    return float(phis[best[2]]), best[1], best[3]
 
 
 def compute_baselines(task: Task, s: FloatArray, phi_own: FloatArray) -> dict[str, Baseline]:
@@ -145,14 +184,9 @@ def compute_baselines(task: Task, s: FloatArray, phi_own: FloatArray) -> dict[st
     out["phi0"] = _baseline("phi0", task, s, zero, *_evaluate(task, s, zero))
     own = np.asarray(phi_own, dtype=float)
     out["own"] = _baseline("own", task, s, own, *_evaluate(task, s, own))
-    c, cfx, _ = best_constant_phi(task, s)
+    c, _, _ = best_constant_phi(task, s)
     const = np.full(n, c)
-    q8, U8, ok8 = _evaluate(task, s, const)
-    bl = _baseline("const", task, s, const, q8, U8, ok8)
-    if ok8[cfx].all() and bl.cfx != cfx:
-        bl = _baseline("const", task, s, const, q8[[cfx]], U8[[cfx]], ok8[[cfx]])
-        bl.cfx = cfx
-    out["const"] = bl
+    out["const"] = _baseline("const", task, s, const, *_evaluate(task, s, const))
     return out
 
 

@@ -105,62 +105,126 @@ def _wrap(a: FloatArray) -> FloatArray:
     return np.asarray(np.remainder(a + np.pi, 2 * np.pi) - np.pi, dtype=float)
 
 
-def densify_factor(s: FloatArray) -> int:
-    """Points per path segment so that neighbours are at most DENSE_SPACING apart (1..4)."""
-    if s.shape[0] < 2:
-        return 1
-    d = float(np.max(np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)))
-    return int(np.clip(math.ceil(d / DENSE_SPACING), 1, MAX_DENSIFY))
+def dense_parameter(s: FloatArray, spacing: float = DENSE_SPACING) -> FloatArray:
+    """tau[M]: the points of the reference's path as fractional target indices (0..N-1).
+
+    Targets closer than ``spacing`` (m) to the last kept one are skipped (the first and last are
+    always kept), and a longer gap between neighbours gets points in between, up to
+    ``MAX_DENSIFY`` per gap, so that neighbours are about ``spacing`` apart.
+    """
+    n = s.shape[0]
+    if n < 2:
+        return np.zeros(n)
+    d = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    keep = [0.0]
+    since = 0.0
+    for k in range(n - 1):  # sequential by nature (greedy), over targets only: cheap
+        f = int(np.clip(math.ceil(d[k] / spacing), 1, MAX_DENSIFY))
+        if f > 1:
+            keep += [k + j / f for j in range(1, f)]
+            since = d[k] / f
+        since += d[k] if f == 1 else 0.0
+        if since >= spacing or k + 1 == n - 1:
+            keep.append(float(k + 1))
+            since = 0.0
+    return np.asarray(keep, dtype=float)
 
 
-def dense_times(path: TaskPath, s_dense: FloatArray, factor: int, speed: float) -> FloatArray:
-    """dt (s) between neighbouring densified points: the path's own times if it has them,
-    else the arc length at the programmed TCP speed ``speed`` (m/s)."""
+def at_tau(values: FloatArray, tau: FloatArray) -> FloatArray:
+    """Rows of values[N, ...] (per target) linearly interpolated at fractional indices tau."""
+    v = np.asarray(values, dtype=float)
+    k = np.clip(np.floor(tau).astype(np.int64), 0, max(v.shape[0] - 2, 0))
+    u = (tau - k).reshape((-1,) + (1,) * (v.ndim - 1))
+    k1 = np.minimum(k + 1, v.shape[0] - 1)
+    return np.asarray(v[k] * (1 - u) + v[k1] * u, dtype=float)
+
+
+def dense_times(path: TaskPath, s_dense: FloatArray, tau: FloatArray, speed: float) -> FloatArray:
+    """dt (s) between neighbouring points of the reference's path: the path's own times if it
+    has them, else the arc length at the programmed TCP speed ``speed`` (m/s)."""
     ds = np.linalg.norm(np.diff(s_dense[:, :3], axis=0), axis=1)
     if path.t is not None and len(path) >= 2 and np.all(np.diff(path.t) > 0):
-        t = np.asarray(path.t, dtype=float)
-        td = reference.densify(np.stack([t] * 5, axis=1), factor)[:, 0]
+        td = at_tau(np.asarray(path.t, dtype=float), tau)
         return np.asarray(np.maximum(np.diff(td), 1e-6), dtype=float)
     return np.asarray(np.maximum(ds / speed, 1e-6), dtype=float)
 
 
 @dataclass
-class PathReferenceRun:
-    """The densified path, its baselines and its reference (see :func:`reference_and_baselines`)."""
+class TargetReference:
+    """The reference at the path's targets: phi (rad, interpolated along the reference's path),
+    U (m^3, 0 where infeasible), q (rad), feasible (within the verification margin)."""
 
-    factor: int
+    cfx: int
+    phi: FloatArray
+    U: FloatArray
+    q: FloatArray
+    feasible: NDArray[np.bool_]
+
+
+@dataclass
+class PathReferenceRun:
+    """The reference's path (``tau``, ``s_dense``, ``dt``), the baselines at the targets and on
+    the reference's path, and the reference (see :func:`reference_and_baselines`)."""
+
+    tau: FloatArray
     s_dense: FloatArray
     dt: FloatArray
     baselines: dict[str, baselines_mod.Baseline]
+    baselines_dense: dict[str, baselines_mod.Baseline]
     reference: reference.PathReference
+    targets: TargetReference
     timings: dict[str, float]
+
+
+def _reference_at_targets(task: Task, s_path: FloatArray, ref: reference.PathReference,
+                          tau: FloatArray) -> TargetReference:
+    n = s_path.shape[0]
+    phi = np.interp(np.arange(n, dtype=float), tau, ref.phi)
+    q = task.ik(s_path, phi, ref.cfx)
+    ok = within_limits(task.robot, q, VERIFY_MARGIN)
+    U = np.where(ok, task.manipulability(np.nan_to_num(q)), 0.0)
+    return TargetReference(cfx=ref.cfx, phi=phi, U=U, q=q, feasible=ok)
 
 
 def reference_and_baselines(task: Task, path: TaskPath, s_path: FloatArray, phi_own: FloatArray,
                             speed: float = reference.DEFAULT_PROGRAM_SPEED) -> PathReferenceRun:
-    """Densify the path's task points s_path[N, 5] (m, rad; own rotations phi_own[N], rad),
-    compute the baselines there, and the path reference with the joint speed norm capped at
-    the best feasible baseline's peak (so the reference never turns the arm faster than the
-    careful programmer's program does; uncapped when no baseline is feasible)."""
+    """The baselines at the targets s_path[N, 5] (m, rad; own rotations phi_own[N], rad) and on
+    the reference's path (every ``DENSE_SPACING``), and the path reference with the joint
+    speed norm capped at the best feasible baseline's peak there (so the reference never
+    turns the arm faster than the careful programmer's program does; uncapped when no baseline
+    is feasible). A target where the reference interpolated between its points leaves the
+    verification margin becomes a point of the reference's path, and the reference is
+    computed again (at most 3 times)."""
     t0 = time.perf_counter()
-    factor = densify_factor(s_path)
-    s_dense = reference.densify(s_path, factor)
-    dt = dense_times(path, s_dense, factor, speed)
-    own_dense = reference.densify(np.stack([phi_own] * 5, axis=1), factor)[:, 0]
-    bl_dense = baselines_mod.compute_baselines(task, s_dense, own_dense)
-    best = baselines_mod.best_feasible(bl_dense)
-    cap = None
-    if best is not None:
-        peak = baselines_mod.peak_joint_speed(best.q, dt)
-        cap = peak if math.isfinite(peak) and peak > 0 else None
-    t1 = time.perf_counter()
-    try:
-        ref = reference.path_reference(task, s_dense, dt, qdot_cap=cap)
-    except UserError as exc:
-        raise UserError(_name_point(exc.message, path, factor)) from None
-    return PathReferenceRun(factor=factor, s_dense=s_dense, dt=dt, baselines=bl_dense,
-                            reference=ref, timings={"baselines_s": t1 - t0,
-                                                    "reference_s": time.perf_counter() - t1})
+    tau = dense_parameter(s_path)
+    bl = baselines_mod.compute_baselines(task, s_path, phi_own)
+    timings = {"baselines_s": 0.0, "reference_s": 0.0}
+    for _ in range(3):
+        t1 = time.perf_counter()
+        s_dense = at_tau(s_path, tau)
+        dt = dense_times(path, s_dense, tau, speed)
+        bl_dense = {k: baselines_mod.evaluate_at(task, s_dense, at_tau(b.phi, tau), b)
+                    for k, b in bl.items()}
+        best = baselines_mod.best_feasible(bl)
+        cap = None
+        if best is not None and bl_dense[best.name].all_feasible:
+            peak = baselines_mod.peak_joint_speed(bl_dense[best.name].q, dt)
+            cap = peak if math.isfinite(peak) and peak > 0 else None
+        t2 = time.perf_counter()
+        timings["baselines_s"] += t2 - t1 + (t1 - t0 if timings["baselines_s"] == 0 else 0)
+        try:
+            ref = reference.path_reference(task, s_dense, dt, qdot_cap=cap)
+        except UserError as exc:
+            raise UserError(_name_point(exc.message, path, tau)) from None
+        timings["reference_s"] += time.perf_counter() - t2
+        tgt = _reference_at_targets(task, s_path, ref, tau)
+        missing = np.setdiff1d(np.flatnonzero(~tgt.feasible).astype(float), tau)
+        if missing.size == 0:
+            break
+        tau = np.union1d(tau, missing)
+    return PathReferenceRun(tau=tau, s_dense=s_dense, dt=dt, baselines=bl,
+                            baselines_dense=bl_dense, reference=ref, targets=tgt,
+                            timings=timings)
 
 
 @dataclass
@@ -193,14 +257,11 @@ class FitOutcome:
     path: TaskPath
     s_path: FloatArray
     s_dense: FloatArray
-    factor: int
+    tau: FloatArray
     dt_dense: FloatArray
+    reference_targets: TargetReference
+    verification_targets: Verification
     timings: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def target_index(self) -> NDArray[np.int64]:
-        """Indices of the path's targets in the densified path."""
-        return np.arange(self.s_path.shape[0]) * self.factor
 
 
 def _geomean(r: FloatArray) -> float:
@@ -258,10 +319,9 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
         pr = reference_and_baselines(task, path, s_path, phi_own, speed)
     except UserError as exc:
         raise UserError(exc.message, SourcePos(file=source) if source else None) from None
-    factor, s_dense, dt, bl_dense, ref = pr.factor, pr.s_dense, pr.dt, pr.baselines, pr.reference
-    idx_t = np.arange(len(path)) * factor
+    tau, s_dense, dt, ref = pr.tau, pr.s_dense, pr.dt, pr.reference
+    bl, bl_dense = pr.baselines, pr.baselines_dense
     timings.update(pr.timings)
-    bl = {k: _subsample(b, idx_t) for k, b in bl_dense.items()}
 
     # Hit-and-run around the reference where it sits on a maximum of W.
     rng = np.random.default_rng(seed)
@@ -323,26 +383,34 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
         k = int(np.argmin(feas))
         warnings.append(f"the fitted p(s) puts an axis within {math.degrees(VERIFY_MARGIN):g} "
                         f"deg of its range end at {int(np.sum(~feas))} of {feas.size} points "
-                        f"of the densified path (first near target {k // factor + 1}); "
+                        f"of the densified path (first near target {int(tau[k]) + 1}); "
                         "`rapidgen generate --baked` bakes the reference instead")
     if not ref.speed_limited or ref.speed_note:
         warnings.append(ref.speed_note)
     model = _build_model(path, tool, robot, robot_file, task_R, ref, pieces, limit_margin,
                          samples, seed, ss, steps, mu, weighting, rms_deg, warnings, timings,
-                         s_path, factor)
+                         s_path, tau)
+    # The fit at the targets themselves, each with its segment (as generate chooses it).
+    from rapidgen.fit.segments import choose_segments
+
+    seg_t, _ = choose_segments(model, task, s_path, ref.cfx, VERIFY_MARGIN)
+    phi_t = -model.p_segment(s_path, seg_t)
+    q_t = task.ik(s_path, phi_t, ref.cfx)
+    ok_t = within_limits(robot, q_t, VERIFY_MARGIN)
+    ver_t = Verification(phi_fit=phi_t, U_fit=np.where(ok_t, task.manipulability(
+        np.nan_to_num(q_t)), 0.0), q_fit=q_t, feasible=ok_t, segment=seg_t)
     out = FitOutcome(model=model, fit=pieces[0].fr, samples=ss, reference=ref, baselines=bl,
-                     baselines_dense=bl_dense,
-                     verification=ver, task=task, path=path, s_path=s_path,
-                     s_dense=s_dense, factor=factor,
-                     dt_dense=dt, timings=timings)
+                     baselines_dense=bl_dense, verification=ver, task=task, path=path,
+                     s_path=s_path, s_dense=s_dense, tau=tau, dt_dense=dt, timings=timings,
+                     reference_targets=pr.targets, verification_targets=ver_t)
     model.errors["path"] = path_figures(out)
     timings["total_s"] = time.perf_counter() - t0
     return out
 
 
-def _name_point(message: str, path: TaskPath, factor: int) -> str:
-    """Replace 'at point N' of the densified path in a reference message by the path's
-    target (or 'between' two targets for an interpolated point)."""
+def _name_point(message: str, path: TaskPath, tau: FloatArray) -> str:
+    """Replace 'at point N' of the reference's path in a message by the path's target (or
+    'between' two targets for a point between them)."""
     import re
 
     def name(k: int) -> str:
@@ -351,20 +419,12 @@ def _name_point(message: str, path: TaskPath, factor: int) -> str:
 
     def sub(m: re.Match[str]) -> str:
         i = int(m.group(1))
-        k = i // factor
-        if i % factor == 0:
+        x = float(tau[i]) if i < tau.size else float(i)
+        k = math.floor(x)
+        if x == k:
             return f"at {name(k)}"
         return f"between {name(k)} and {name(k + 1)}"
     return re.sub(r"at (?:path )?point (\d+)", sub, message)
-
-
-def _subsample(b: baselines_mod.Baseline, idx: NDArray[np.int64]) -> baselines_mod.Baseline:
-    ok = b.feasible[idx]
-    first = int(np.argmin(ok)) if not np.all(ok) else -1
-    axis = b.bad_axis if first >= 0 else None
-    return baselines_mod.Baseline(name=b.name, label=b.label, cfx=b.cfx, phi=b.phi[idx],
-                                  q=b.q[idx], U=b.U[idx], feasible=ok, first_bad=first,
-                                  bad_axis=axis)
 
 
 def _near_reference(s: FloatArray, phi: FloatArray, s_ref: FloatArray, phi_ref: FloatArray,
@@ -455,12 +515,12 @@ def _build_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str,
                  limit_margin: float, samples: int, seed: int | None,
                  ss: sampling.SampleSet | None, steps: int, mu: float, weighting: str,
                  rms_deg: float | None, warnings: list[str], timings: dict[str, float],
-                 s_path: FloatArray, factor: int) -> Model:
+                 s_path: FloatArray, tau: FloatArray) -> Model:
     first = pieces[0]
     fr = first.fr
     conf0 = _conf(robot, ref.q[0])
     infos: list[dict[str, Any]] = [
-        {"targets": [pc.a // factor + 1, min(-(-pc.b // factor) + 1, len(path))],
+        {"targets": [math.floor(tau[pc.a]) + 1, math.ceil(tau[pc.b]) + 1],
          "u_ratio_min": pc.ratio_min, "u_ratio_geomean": pc.geomean, "verified": pc.ok}
         for pc in pieces]
     extra = [Segment(domain_min=pc.lo, domain_max=pc.hi, normalisation=pc.fr.normalisation,
@@ -471,7 +531,8 @@ def _build_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str,
     family = {"description": (f"path-level reference on IK branch cfx={ref.cfx}: the best smooth "
                               "phi along the whole path (ladder graph over a 2 deg grid, every "
                               "branch)"),
-              "reference_worst_u": float(ref.U[w]), "reference_worst_target": w // factor + 1,
+              "reference_worst_u": float(ref.U[w]),
+              "reference_worst_target": round(float(tau[w])) + 1,
               "branches": [{"cfx": b.cfx, "total": b.total if math.isfinite(b.total) else None,
                             "reason": b.reason} for b in ref.branches],
               "segment_info": infos[0] if len(pieces) > 1 else {}}
@@ -505,41 +566,44 @@ def _build_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str,
 
 
 def path_figures(out: FitOutcome) -> dict[str, Any]:
-    """The figures the fit stores and reports, at the path's targets (dimensionless ratios)."""
-    idx = out.target_index
+    """The figures the fit stores and reports, at the path's targets (dimensionless ratios;
+    the fit at every target with the segment generate chooses, against the reference there)."""
     ref = out.reference
-    ver = out.verification
-    r = ver.ratio(ref.U)[idx]
-    feas = ver.feasible[idx]
-    w = int(np.argmin(ref.U))
+    rt = out.reference_targets
+    vt = out.verification_targets
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.where(vt.feasible & (rt.U > 0), vt.U_fit / rt.U, 0.0)
+    feas = vt.feasible
+    w = int(np.argmin(np.where(rt.feasible, rt.U, np.inf)))
+    dense_r = out.verification.ratio(ref.U)
     fig: dict[str, Any] = {
-        "points": int(idx.size),
+        "points": int(r.size),
         "fit_infeasible_points": int(np.sum(~feas)),
         "u_ratio_geomean": _geomean(r) if np.all(feas) else 0.0,
         "u_ratio_min": float(np.min(r)),
-        "u_ratio_min_dense": float(np.min(ver.ratio(ref.U))),
+        "u_ratio_min_dense": float(np.min(dense_r)),
         "reference_cfx": ref.cfx,
-        "reference_worst_u": float(ref.U[w]),
-        "reference_worst_target": w // out.factor + 1,
+        "reference_worst_u": float(rt.U[w]),
+        "reference_worst_target": w + 1,
         "reference_speed_limited": ref.speed_limited,
-        "peak_qdot_fit_deg_s": math.degrees(baselines_mod.peak_joint_speed(ver.q_fit,
-                                                                          out.dt_dense)),
+        "peak_qdot_fit_deg_s": math.degrees(baselines_mod.peak_joint_speed(
+            out.verification.q_fit, out.dt_dense)),
         "peak_qdot_reference_deg_s": math.degrees(baselines_mod.peak_joint_speed(
             ref.q, out.dt_dense)),
         "baselines": {},
     }
-    U_fit = ver.U_fit[idx]
     for name, b in out.baselines.items():
-        c = baselines_mod.compare(U_fit, feas, b, tol=0.0)
-        cr = baselines_mod.compare(ref.U[idx], np.ones(idx.size, dtype=bool), b, tol=0.0)
+        c = baselines_mod.compare(vt.U_fit, feas, b, tol=0.0)
+        cr = baselines_mod.compare(rt.U, rt.feasible, b, tol=0.0)
+        bd = out.baselines_dense[name]
         fig["baselines"][name] = {
             "label": b.label, "cfx": b.cfx, "feasible": b.all_feasible, "why": c.why,
             "worst_u": float(np.min(np.where(b.feasible, b.U, 0.0))),
             "fit_over_baseline_at_its_worst": c.ratio_at_worst,
             "fit_below_share": c.below_share, "fit_over_baseline_min": c.min_ratio,
             "reference_below_share": cr.below_share,
-            "peak_qdot_deg_s": math.degrees(baselines_mod.peak_joint_speed(
-                out.baselines_dense[name].q, out.dt_dense)),
+            "peak_qdot_deg_s": (math.degrees(baselines_mod.peak_joint_speed(bd.q, out.dt_dense))
+                                if bd.all_feasible else None),
         }
     return fig
 
@@ -607,7 +671,7 @@ def format_report(out: FitOutcome, output: str | None = None) -> str:
     for b in ref.branches:
         if b.cfx != ref.cfx:
             lines.append(f"             cfx={b.cfx} lost: "
-                         f"{_name_point(b.reason, out.path, out.factor)}")
+                         f"{_name_point(b.reason, out.path, out.tau)}")
     lines.append(f"  fit        {len(m.segments)} segment(s), {len(m.terms)} terms in the first; "
                  f"held-out RMS {e['rms_deg']:.2f} deg (samples and reference points)")
     lines.append(f"  vs ref     U(fit)/U(reference) geometric mean {c['u_ratio_geomean']:.3f}, "
@@ -621,7 +685,7 @@ def format_report(out: FitOutcome, output: str | None = None) -> str:
                          f"target {_x(b['fit_over_baseline_at_its_worst'])}; fit below it at "
                          f"{_pct(b['fit_below_share'])} of targets (reference: "
                          f"{_pct(b['reference_below_share'])}); peak |dq/dt| "
-                         f"{b['peak_qdot_deg_s']:.0f} deg/s")
+                         f"{_x(b['peak_qdot_deg_s'])} deg/s")
         else:
             lines.append(f"  vs {key:<7} ({b['label']}) {b['why']}")
     lines.append(f"  time       {out.timings.get('total_s', float('nan')):.1f} s (reference "

@@ -157,8 +157,7 @@ def _reference(task: Task, path: TaskPath, s: FloatArray, phi_own: FloatArray,
     s = np.array(s)
     s[:, 3] = np.unwrap(s[:, 3])
     run = pathfit.reference_and_baselines(task, path, s, phi_own, speed)
-    idx = np.arange(s.shape[0]) * run.factor
-    return run.reference.phi[idx], run.reference.cfx
+    return run.targets.phi, run.targets.cfx
 
 
 def reference_phi(model: Model, path: TaskPath, robot: Robot | None = None,

@@ -20,10 +20,15 @@ if TYPE_CHECKING:
 
 _STYLE = {
     "phi0": {"color": "tab:blue", "ls": "-.", "lw": 1.6},
+    "own": {"color": "tab:orange", "ls": ":", "lw": 1.5},
+    "const": {"color": "tab:brown", "ls": (0, (5, 2, 1, 2)), "lw": 1.4},
     "fit": {"color": "tab:green", "ls": "-", "lw": 2.0},
-    "family_max": {"color": "tab:red", "ls": "--", "lw": 1.6},
-    "global_max": {"color": "tab:purple", "ls": ":", "lw": 1.4},
+    "reference": {"color": "tab:red", "ls": "--", "lw": 1.6},
+    "family_max": {"color": "tab:pink", "ls": ":", "lw": 1.0},
+    "global_max": {"color": "tab:purple", "ls": ":", "lw": 1.0},
 }
+#: The strategies of the main figures (the diagnostics only in the CSVs).
+_MAIN = ("phi0", "own", "const", "fit", "reference")
 
 
 def _pyplot():  # type: ignore[no-untyped-def]
@@ -46,15 +51,18 @@ def _save(fig, path: Path) -> Path:  # type: ignore[no-untyped-def]
 
 
 def plot_manipulability(sim: Simulation, path: Path) -> Path:
-    """Fig. 8: U over time for every strategy, and U(fit) / U(family max) below it."""
+    """Fig. 8: U over time for phi = 0, the fit and the reference (the paper's three curves)
+    with the other two baselines beside them, and each one's ratio to the reference below."""
     from rapidgen.sim.simulate import LABELS
 
     plt = _pyplot()
     fig, (ax, ax2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True,
                                   gridspec_kw={"height_ratios": [3, 1.3]})
-    for name, r in sim.results.items():
+    for name in _MAIN:
+        r = sim.results[name]
         st = _STYLE[name]
-        ax.plot(sim.t, r.U, label=LABELS[name], color=st["color"], ls=st["ls"], lw=st["lw"])
+        ax.plot(sim.t, r.U, label=f"{LABELS[name]} (cfx={r.cfx})", color=st["color"],
+                ls=st["ls"], lw=st["lw"])
     infeasible = ~sim.results["phi0"].feasible
     if infeasible.any():
         ymax = np.nanmax([np.nanmax(r.U) for r in sim.results.values()])
@@ -64,13 +72,15 @@ def plot_manipulability(sim: Simulation, path: Path) -> Path:
     ax.set_title("Manipulability along the path")
     ax.legend(loc="best", fontsize=8)
     ax.grid(alpha=0.3)
-    ax2.plot(sim.t, sim.ratio("fit"), color="tab:green", label="U(fit) / U(family max)")
-    ax2.plot(sim.t, sim.ratio("phi0"), color="tab:blue", ls="-.", label="U(phi=0) / U(family max)")
-    ax2.axhline(0.97, color="gray", lw=0.8, ls=":")
+    for name in ("phi0", "own", "const", "fit"):
+        st = _STYLE[name]
+        ax2.plot(sim.t, sim.ratio(name), color=st["color"], ls=st["ls"], lw=1.2,
+                 label=f"U({LABELS[name]}) / U(reference)")
+    ax2.axhline(0.98, color="gray", lw=0.8, ls=":")
     ax2.set_ylabel("ratio")
     ax2.set_xlabel("time (s)")
-    ax2.set_ylim(0, 1.1)
-    ax2.legend(loc="lower right", fontsize=8)
+    ax2.set_ylim(0, 1.2)
+    ax2.legend(loc="lower right", fontsize=7)
     ax2.grid(alpha=0.3)
     return _save(fig, path)
 
@@ -81,11 +91,13 @@ def plot_joint_speed(sim: Simulation, path: Path) -> Path:
 
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(9, 4.5))
-    for name in ("phi0", "fit", "family_max"):
+    for name in _MAIN:
         r = sim.results[name]
         st = _STYLE[name]
-        ax.plot(sim.t, np.degrees(r.qdot_norm), label=LABELS[name], color=st["color"],
-                ls=st["ls"], lw=st["lw"])
+        qn = np.degrees(r.qdot_norm)
+        peak = f", peak {np.nanmax(qn):.0f}" if np.isfinite(qn).any() else ", infeasible"
+        ax.plot(sim.t, qn, label=f"{LABELS[name]}{peak}", color=st["color"], ls=st["ls"],
+                lw=st["lw"])
     ax.set_xlabel("time (s)")
     ax.set_ylabel("joint speed norm ||qdot|| (deg/s)")
     ax.set_title("Norm of joint velocities")
@@ -203,6 +215,34 @@ def plot_executed(sim: Simulation, executed: Mapping[str, NDArray[np.float64] | 
     return _save(fig, path)
 
 
+def plot_baselines(sim: Simulation, path: Path) -> Path:
+    """One panel per baseline: its U against the fit's and the reference's, with the samples
+    where it is infeasible shaded (never plotted as a zero)."""
+    from rapidgen.sim.simulate import BASELINES, LABELS
+
+    plt = _pyplot()
+    fig, axes = plt.subplots(len(BASELINES), 1, figsize=(9, 8), sharex=True)
+    for ax, name in zip(axes, BASELINES, strict=True):
+        b = sim.results[name]
+        for other in ("reference", "fit"):
+            st = _STYLE[other]
+            ax.plot(sim.t, sim.results[other].U, color=st["color"], ls=st["ls"], lw=1.4,
+                    label=LABELS[other])
+        st = _STYLE[name]
+        ax.plot(sim.t, b.U, color=st["color"], ls=st["ls"], lw=1.6,
+                label=f"{LABELS[name]} (cfx={b.cfx})")
+        if (~b.feasible).any():
+            ymax = float(np.nanmax(sim.results["reference"].U))
+            ax.fill_between(sim.t, 0, ymax, where=~b.feasible, color=st["color"], alpha=0.1,
+                            label="infeasible (axis range / reach)")
+        ax.set_ylabel("U (m^3)")
+        ax.set_title(LABELS[name], fontsize=9)
+        ax.legend(fontsize=7, loc="best")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time (s)")
+    return _save(fig, path)
+
+
 def plot_all(sim: Simulation, out_dir: Path, executed: Mapping[str, FloatArray | float] | None
              = None, door: bool = False) -> dict[str, Path]:
     """Write the PNG plots into ``out_dir``; returns name -> path."""
@@ -210,6 +250,7 @@ def plot_all(sim: Simulation, out_dir: Path, executed: Mapping[str, FloatArray |
     out["manipulability"] = plot_manipulability(sim, out_dir / "manipulability.png")
     out["joint_speed"] = plot_joint_speed(sim, out_dir / "joint_speed.png")
     out["axis_speeds"] = plot_axis_speeds(sim, out_dir / "axis_speeds.png")
+    out["baselines"] = plot_baselines(sim, out_dir / "baselines.png")
     out["ellipsoids"] = plot_ellipsoids(sim, out_dir / "ellipsoids.png", door=door)
     if executed is not None:
         out["executed"] = plot_executed(sim, executed, out_dir / "executed.png")

@@ -1,20 +1,29 @@
 """The paper's comparison along a path (its sections 4 and 5, Figs. 6 to 10).
 
-Along a painting path, sampled at the controller's interpolation period, four strategies for
+Along a painting path, sampled at the controller's interpolation period, these strategies for
 the free rotation phi about the spray axis are compared:
 
 ``phi0``
     phi = 0 in the task frame: the paper's baseline (the gun's x axis kept in a fixed plane).
+``own``
+    the path's own orientations as given (slerped between targets, as the controller moves).
+``const``
+    the best constant phi: one rotation on one branch, feasible at every target, with the
+    largest worst-target U (:mod:`rapidgen.fit.baselines`).
 ``fit``
-    phi = -p(s), the fitted model, exactly what the generated RAPID applies to every pose.
+    phi = -p(s), the fitted model, exactly what the generated RAPID applies to every pose (the
+    segment of every target as ``generate`` chooses it).
+``reference``
+    the path-level reference (:func:`rapidgen.fit.reference.path_reference`): the best smooth
+    phi for the whole path, the yardstick (interpolated linearly between targets).
 ``family_max``
-    the per-point maximum of the criterion in the family the fit follows: the local maximum of
-    W(phi) = U * L nearest to the fit's phi (``rapidgen.reference.track_phi``).
+    diagnostic: the per-point local maximum of W(phi) = U * L nearest to the fit's phi.
 ``global_max``
-    the highest local maximum of W(phi) on the same IK branch, wherever it differs from the
-    family's (it may jump between families: it is a bound, not a motion a robot can follow).
+    diagnostic: the highest local maximum of W(phi) on the model's IK branch (it may jump
+    between families: a bound, not a motion a robot can follow).
 
-All four use the model's IK branch (confdata cfx); the rotation of axes 4 and 6 by whole turns
+The three baselines and the reference run on their own best IK branch, as a real program
+would; the fit and the diagnostics on the model's. The rotation of axes 4 and 6 by whole turns
 follows continuity along the path. Where a strategy's pose is out of reach or an axis is out of
 range, its configuration is NaN and the point is reported infeasible, never plotted as a zero.
 
@@ -50,13 +59,19 @@ DEFAULT_SPEED = 0.25
 #: Samples between two full grid searches for the global maximum.
 GLOBAL_STRIDE = 8
 
-STRATEGIES = ("phi0", "fit", "family_max", "global_max")
+STRATEGIES = ("phi0", "own", "const", "fit", "reference", "family_max", "global_max")
+BASELINES = ("phi0", "own", "const")
 LABELS = {
     "phi0": "phi = 0",
+    "own": "path's own orientation",
+    "const": "best constant phi",
     "fit": "phi = -p(s) (fit)",
+    "reference": "reference (best smooth phi)",
     "family_max": "maximum (fit's family)",
     "global_max": "maximum (global, same branch)",
 }
+#: Samples evaluated at once by the searches (bounds the memory of a long path).
+CHUNK = 2048
 
 
 @dataclass
@@ -65,7 +80,8 @@ class StrategyResult:
 
     ``phi`` (N,) rad; ``q`` (N, 6) rad, continuous in time, NaN where infeasible; ``U`` (N,)
     plain manipulability, NaN where infeasible; ``qdot`` (N, 6) rad/s; ``feasible`` (N,) bool;
-    ``out_of_range`` (N, 6) bool: which axis left its range where the pose was reachable.
+    ``out_of_range`` (N, 6) bool: which axis left its range where the pose was reachable;
+    ``cfx`` the IK branch it runs on.
     """
 
     name: str
@@ -75,6 +91,7 @@ class StrategyResult:
     qdot: FloatArray
     feasible: NDArray[np.bool_]
     out_of_range: NDArray[np.bool_]
+    cfx: int = 0
 
     @property
     def qdot_norm(self) -> FloatArray:
@@ -96,7 +113,7 @@ class Simulation:
     robot: Robot
     summary: dict[str, float | str] = field(default_factory=dict)
 
-    def ratio(self, name: str, ref: str = "family_max") -> FloatArray:
+    def ratio(self, name: str, ref: str = "reference") -> FloatArray:
         """U(name) / U(ref) at every sample (NaN where either is infeasible)."""
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.asarray(self.results[name].U / self.results[ref].U, dtype=float)
@@ -117,6 +134,15 @@ def sample_path(path: TaskPath, dt: float = DEFAULT_DT, speed: float = DEFAULT_S
                 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(t[N], p[N, 3], R[N, 3, 3]) at period ``dt`` (s): positions linear and orientations
     slerped between the path's poses, as the controller's MoveL interpolates them."""
+    t, p, R, _, _ = sample_path_indexed(path, dt, speed)
+    return t, p, R
+
+
+def sample_path_indexed(path: TaskPath, dt: float = DEFAULT_DT, speed: float = DEFAULT_SPEED
+                        ) -> tuple[FloatArray, FloatArray, FloatArray, NDArray[np.int64],
+                                   FloatArray]:
+    """:func:`sample_path` and, per sample, the target k before it and the fraction u in
+    [0, 1] of the way to target k + 1."""
     if len(path) < 2:
         raise UserError(f"{path.source or path.name}: a path needs at least two poses")
     tk = path_times(path, speed)
@@ -128,7 +154,8 @@ def sample_path(path: TaskPath, dt: float = DEFAULT_DT, speed: float = DEFAULT_S
     u = np.clip((t - tk[k]) / (tk[k + 1] - tk[k]), 0.0, 1.0)
     p = path.p[k] * (1 - u[:, None]) + path.p[k + 1] * u[:, None]
     q = quaternion_slerp(path.q[k], path.q[k + 1], u)
-    return t, np.asarray(p, dtype=float), np.asarray(matrix_from_quaternion(q), dtype=float)
+    return (t, np.asarray(p, dtype=float), np.asarray(matrix_from_quaternion(q), dtype=float),
+            k, u)
 
 
 # ----------------------------------------------------------------------------- strategies
@@ -170,7 +197,7 @@ def _strategy(name: str, task: Task, t: FloatArray, s: FloatArray, phi: FloatArr
     if t.size >= 2:
         qdot = np.gradient(q, t, axis=0)
     return StrategyResult(name=name, phi=np.asarray(phi, dtype=float), q=q, U=U, qdot=qdot,
-                          feasible=feasible, out_of_range=oor)
+                          feasible=feasible, out_of_range=oor, cfx=int(cfx))
 
 
 def task_for_model(model: Model, robot: Robot) -> Task:
@@ -197,7 +224,11 @@ def climb_to_maximum(task: Task, s: FloatArray, phi_start: FloatArray, cfx: int,
     for _ in range(max_rounds):
         if todo.size == 0:
             break
-        new, _ = reference.track_phi(task, s[todo], phi[todo], cfx, half_width=half)
+        new = np.empty(todo.size)
+        for a in range(0, todo.size, CHUNK):
+            part = todo[a:a + CHUNK]
+            new[a:a + CHUNK], _ = reference.track_phi(task, s[part], phi[part], cfx,
+                                                      half_width=half)
         at_edge = np.abs(new - phi[todo]) > half - math.radians(1.5)
         phi[todo] = new
         todo = todo[at_edge]
@@ -206,32 +237,48 @@ def climb_to_maximum(task: Task, s: FloatArray, phi_start: FloatArray, cfx: int,
 
 def simulate(model: Model, robot: Robot, path: TaskPath, dt: float = DEFAULT_DT,
              speed: float = DEFAULT_SPEED) -> Simulation:
-    """Run the four strategies along ``path`` sampled every ``dt`` seconds."""
+    """Run every strategy (module docstring) along ``path`` sampled every ``dt`` seconds."""
     if not (0.0 < dt <= 0.1):
         raise UserError(f"interpolation period {dt} s is out of range (0, 0.1]")
+    from rapidgen.fit.strategies import strategy_targets
+
     task = task_for_model(model, robot)
     cfx = int(model.branch["cfx"])
-    t, p, R = sample_path(path, dt, speed)
+    t, p, R, k, u = sample_path_indexed(path, dt, speed)
     T = transform(R, p)
     # psi in the domain's turn, as the model (and the generated RAPID) take it.
-    s, _ = task_of_pose(model, T)
-    in_domain = model.in_domain(s, tol=1e-6)
-    phi_fit = model.phi(s)
+    s, phi_path = task_of_pose(model, T)
+    in_domain = np.zeros(t.size, dtype=bool)
+    targets = strategy_targets(model, path, robot)
+    seg = targets["fit"].segment[np.where(u < 0.5, k, np.minimum(k + 1, len(path) - 1))]
+    for i in range(len(model.segments)):
+        m = seg == i
+        in_domain[m] = model.in_segment(s[m], i, tol=1e-6)
+    phi_fit = -model.p_segment(s, seg)
     phi_fam = climb_to_maximum(task, s, phi_fit, cfx)
     # The global maximum: a 2-deg grid every GLOBAL_STRIDE-th sample seeds a local search at
     # every sample (a full grid at every 4 ms sample would cost ten times more for nothing).
     coarse = np.arange(0, t.size, GLOBAL_STRIDE)
-    phis, Wg, _ = reference.grid_criterion(task, s[coarse], cfx, 180)
-    seed = phis[np.argmax(Wg, axis=1)]
+    seed = np.empty(coarse.size)
+    for a in range(0, coarse.size, CHUNK // 8):
+        phis, Wg, _ = reference.grid_criterion(task, s[coarse[a:a + CHUNK // 8]], cfx, 180)
+        seed[a:a + CHUNK // 8] = phis[np.argmax(Wg, axis=1)]
     nearest = np.clip(np.round(np.arange(t.size) / GLOBAL_STRIDE).astype(int), 0, coarse.size - 1)
     phi_glob = climb_to_maximum(task, s, seed[nearest], cfx)
     W_glob = task.criterion_at(s, phi_glob, cfx)[0]
     # Keep the family's value where the global search found nothing better (same maximum).
     W_fam = task.criterion_at(s, phi_fam, cfx)[0]
     phi_glob = np.where(W_glob > W_fam, phi_glob, phi_fam)
+    ref_t = np.unwrap(targets["reference"].phi)
+    k1 = np.minimum(k + 1, len(path) - 1)
+    phi_ref = ref_t[k] * (1 - u) + ref_t[k1] * u
+    c = float(targets["const"].phi[0])
     results = {
-        "phi0": _strategy("phi0", task, t, s, np.zeros_like(phi_fit), cfx),
+        "phi0": _strategy("phi0", task, t, s, np.zeros_like(phi_fit), targets["phi0"].cfx),
+        "own": _strategy("own", task, t, s, np.unwrap(phi_path), targets["own"].cfx),
+        "const": _strategy("const", task, t, s, np.full_like(phi_fit, c), targets["const"].cfx),
         "fit": _strategy("fit", task, t, s, phi_fit, cfx),
+        "reference": _strategy("reference", task, t, s, phi_ref, targets["reference"].cfx),
         "family_max": _strategy("family_max", task, t, s, phi_fam, cfx),
         "global_max": _strategy("global_max", task, t, s, phi_glob, cfx),
     }
@@ -250,8 +297,11 @@ def summarise(sim: Simulation) -> dict[str, float | str]:
     ratio = sim.ratio("fit")
     out: dict[str, float | str] = {}
     out["fit_rms_deg"] = float(sim.model.errors.get("rms_deg", float("nan")))
+    # Against the path-level reference (the yardstick) and the family maximum (a diagnostic).
     out["ratio_mean"] = float(np.nanmean(ratio)) if np.isfinite(ratio).any() else float("nan")
     out["ratio_min"] = float(np.nanmin(ratio)) if np.isfinite(ratio).any() else float("nan")
+    fam = sim.ratio("fit", "family_max")
+    out["ratio_family_min"] = float(np.nanmin(fam)) if np.isfinite(fam).any() else float("nan")
     out["fit_feasible_fraction"] = float(np.mean(res["fit"].feasible))
     out["phi0_feasible_fraction"] = float(np.mean(res["phi0"].feasible))
     out["out_of_domain_fraction"] = float(np.mean(~sim.in_domain))
@@ -265,6 +315,17 @@ def summarise(sim: Simulation) -> dict[str, float | str]:
         out["worst_ratio_fit_over_phi0"] = float(res["fit"].U[k] / U0[k])
     else:
         out["worst_ratio_fit_over_phi0"] = float("nan")
+    for name in BASELINES:
+        b = res[name]
+        out[f"{name}_feasible_fraction"] = float(np.mean(b.feasible))
+        ok = b.feasible & res["fit"].feasible
+        if ok.any():
+            kb = int(np.flatnonzero(ok)[np.argmin(b.U[ok])])
+            out[f"fit_over_{name}_at_its_worst"] = float(res["fit"].U[kb] / b.U[kb])
+            out[f"fit_below_{name}_share"] = float(np.mean(res["fit"].U[ok] < 0.98 * b.U[ok]))
+        else:
+            out[f"fit_over_{name}_at_its_worst"] = float("nan")
+            out[f"fit_below_{name}_share"] = float("nan")
     if not res["phi0"].feasible.all():
         axes = np.flatnonzero(res["phi0"].out_of_range.any(axis=0)) + 1
         unreach = int(np.sum(~np.isfinite(res["phi0"].q).all(axis=1)
@@ -290,14 +351,18 @@ def summary_rows(sim: Simulation) -> list[tuple[str, str]]:
 
     rows = [
         ("fit RMS on held-out samples (deg)", f("fit_rms_deg", "{:.2f}")),
-        ("U(fit) / U(family max): mean", f("ratio_mean")),
-        ("U(fit) / U(family max): minimum", f("ratio_min")),
-        ("U(fit) / U(phi=0) at phi=0's worst point", f("worst_ratio_fit_over_phi0", "{:.2f}")),
-        ("  at t (s)", f("worst_t", "{:.3f}")),
+        ("U(fit) / U(reference): mean", f("ratio_mean")),
+        ("U(fit) / U(reference): minimum", f("ratio_min")),
+        ("U(fit) / U(family max): minimum (diagnostic)", f("ratio_family_min")),
         ("fit feasible along the path", f("fit_feasible_fraction", "{:.1%}")),
-        ("phi=0 feasible along the path", f("phi0_feasible_fraction", "{:.1%}")),
     ]
-    for name in ("phi0", "fit", "family_max"):
+    for name in BASELINES:
+        rows.append((f"{LABELS[name]}: feasible along the path",
+                     f(f"{name}_feasible_fraction", "{:.1%}")))
+        rows.append(("  U(fit) / U at its worst point", f(f"fit_over_{name}_at_its_worst",
+                                                          "{:.2f}")))
+        rows.append(("  fit below it (2 %) at", f(f"fit_below_{name}_share", "{:.1%}")))
+    for name in ("phi0", "own", "const", "fit", "reference"):
         rows.append((f"peak ||qdot|| {LABELS[name]} (deg/s)",
                      f(f"peak_qdot_{name}_deg_s", "{:.1f}")))
     if "phi0_note" in s:
@@ -312,14 +377,17 @@ def summary_rows(sim: Simulation) -> list[tuple[str, str]]:
 
 
 CSV_COLUMNS = ["t", "x", "y", "z", "psi", "theta", "phi", "j1", "j2", "j3", "j4", "j5", "j6",
-               "feasible", "manipulability", "ratio_to_family_max", "qdot_norm"]
+               "feasible", "manipulability", "ratio_to_reference", "ratio_to_family_max",
+               "qdot_norm"]
 
 
 def strategy_csv(sim: Simulation, name: str) -> str:
     """One strategy as CSV: t (s), x y z (mm), psi theta phi (deg, task frame), j1..j6 (deg),
-    feasible (0/1), manipulability (m^3), ratio_to_family_max, qdot_norm (deg/s)."""
+    feasible (0/1), manipulability (m^3), ratio_to_reference, ratio_to_family_max,
+    qdot_norm (deg/s)."""
     r = sim.results[name]
     ratio = sim.ratio(name)
+    ratio_fam = sim.ratio(name, "family_max")
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CSV_COLUMNS)
@@ -332,7 +400,8 @@ def strategy_csv(sim: Simulation, name: str) -> str:
         row += [f"{deg(sim.s[i, 3]):.5f}", f"{deg(sim.s[i, 4]):.5f}", f"{deg(r.phi[i]):.5f}"]
         row += [num(float(deg(c)), "{:.5f}") for c in r.q[i]]
         row += ["1" if r.feasible[i] else "0", num(float(r.U[i]), "{:.8g}"),
-                num(float(ratio[i]), "{:.6f}"), num(float(deg(r.qdot_norm[i])), "{:.4f}")]
+                num(float(ratio[i]), "{:.6f}"), num(float(ratio_fam[i]), "{:.6f}"),
+                num(float(deg(r.qdot_norm[i])), "{:.4f}")]
         w.writerow(row)
     return buf.getvalue()
 
