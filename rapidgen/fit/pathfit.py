@@ -76,6 +76,9 @@ DEFAULT_MAX_DEGREE = 3
 #: neighbours (at 5 mm and 0.5 m/s one grid step is worth ~100 deg/s of joint speed); between
 #: these points the fit is checked on a ``VERIFY_DENSIFY`` times finer path.
 DENSE_SPACING = 0.02
+#: A target closer than this fraction of DENSE_SPACING to the last kept one is left out of the
+#: reference's path (a 5 mm raster keeps every third target).
+KEEP_FRACTION = 0.6
 #: Points between neighbours of the densified path where the fit's axis ranges are checked.
 VERIFY_DENSIFY = 4
 #: At most this many points per path segment in the densified path.
@@ -108,9 +111,9 @@ def _wrap(a: FloatArray) -> FloatArray:
 def dense_parameter(s: FloatArray, spacing: float = DENSE_SPACING) -> FloatArray:
     """tau[M]: the points of the reference's path as fractional target indices (0..N-1).
 
-    Targets closer than ``spacing`` (m) to the last kept one are skipped (the first and last are
-    always kept), and a longer gap between neighbours gets points in between, up to
-    ``MAX_DENSIFY`` per gap, so that neighbours are about ``spacing`` apart.
+    Targets closer than ``KEEP_FRACTION * spacing`` (m) to the last kept one are skipped (the
+    first and last are always kept), and a longer gap between neighbours gets points in
+    between, up to ``MAX_DENSIFY`` per gap, so that neighbours are about ``spacing`` apart.
     """
     n = s.shape[0]
     if n < 2:
@@ -124,7 +127,7 @@ def dense_parameter(s: FloatArray, spacing: float = DENSE_SPACING) -> FloatArray
             keep += [k + j / f for j in range(1, f)]
             since = d[k] / f
         since += d[k] if f == 1 else 0.0
-        if since >= spacing or k + 1 == n - 1:
+        if since >= KEEP_FRACTION * spacing or k + 1 == n - 1:
             keep.append(float(k + 1))
             since = 0.0
     return np.asarray(keep, dtype=float)

@@ -291,6 +291,8 @@ SMOOTH_LENGTH = 0.015
 #: Fraction of one grid step's joint motion allowed on top of the axis speeds between
 #: neighbours (the grid's resolution): 1 would let a route climb one node per point for free.
 SLACK = 0.5
+#: Edges between neighbouring columns computed at once (bounds the memory of the check).
+EDGE_BLOCK = 32
 #: Points of the path whose nodes are computed at once (bounds the memory of a long path).
 CHUNK = 256
 #: Lower bound of the norm of dq/dphi (rad/rad): J_w n = z_tcp with unit z and columns of J_w
@@ -423,6 +425,12 @@ class _Nodes:
         self._load(i)
         return self.cost[i - self.start]
 
+    def column_any(self, i: int) -> FloatArray:
+        """The cost column i, loaded or the one before the loaded chunk (no reload)."""
+        if i == self.start - 1 and self.prev_cost is not None:
+            return self.prev_cost
+        return self.cost[i - self.start]
+
     def column_before(self, i: int) -> FloatArray:
         """The cost column i - 1, while column i is the current one."""
         if i == self.start and self.prev_cost is not None:
@@ -489,28 +497,44 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         G = n_grid
         src = np.mod(np.arange(G)[:, None] - offs[None, :], G)
 
-        def edges(i: int) -> BoolArray:
-            ok = np.zeros((len(branches), G, offs.size), dtype=bool)
-            # Only branches with a usable node in both columns can have an allowed edge.
-            alive = np.flatnonzero(np.isfinite(nodes.column(i + 1)).any(axis=1)
-                                   & np.isfinite(nodes.column_before(i + 1)).any(axis=1))
+        cache: dict[str, Any] = {"lo": 0, "hi": 0, "ok": None}
+
+        def edge_block(lo: int, hi: int) -> BoolArray:
+            """Allowed edges e -> e + 1 for e in [lo, hi), pull form: [hi - lo, B, G, K]."""
+            m = hi - lo
+            ok = np.zeros((m, len(branches), G, offs.size), dtype=bool)
+            fin = np.stack([np.isfinite(nodes.column_any(e)).any(axis=1)
+                            for e in range(lo, hi + 1)])              # [m + 1, B]
+            alive = np.flatnonzero((fin[:-1] & fin[1:]).any(axis=0))
             if alive.size == 0:
                 return ok
-            qa = nodes.joints(i)[alive].astype(np.float32)        # [b, G, 6]
-            qb = nodes.joints(i + 1)[alive].astype(np.float32)
-            grid = np.abs(_wrap_diff(np.roll(qa, -1, axis=1) - qa))  # one grid step's motion
-            dq = np.abs(_wrap_diff(qb[:, :, None, :] - qa[:, src, :]))  # [b, G, K, 6]
-            slack = SLACK * np.fmax(grid, np.roll(grid, 1, axis=1))[:, src, :]
+            qa = np.stack([nodes.joints(e)[alive] for e in range(lo, hi)]).astype(np.float32)
+            qb = np.stack([nodes.joints(e + 1)[alive] for e in range(lo, hi)]).astype(
+                np.float32)                                            # [m, b, G, 6]
+            grid = np.abs(_wrap_diff(np.roll(qa, -1, axis=2) - qa))  # one grid step's motion
+            dq = np.abs(_wrap_diff(qb[:, :, :, None, :] - qa[:, :, src, :]))  # [m, b, G, K, 6]
+            slack = SLACK * np.fmax(grid, np.roll(grid, 1, axis=2))[:, :, src, :]
+            d = dt[lo:hi].astype(np.float32)[:, None, None, None]
             if limited:
-                lim = (qd * dt[i]).astype(np.float32)
+                lim = qd.astype(np.float32)[None, None, None, None, :] * d[..., None]
                 sub = np.all(dq <= lim + slack, axis=-1)
                 if cap is not None:
-                    sub &= (np.sqrt(np.einsum("bgka,bgka->bgk", dq, dq))
-                            <= cap * dt[i] + np.sqrt(np.einsum("bgka,bgka->bgk", slack, slack)))
+                    sub &= (np.sqrt(np.einsum("mbgka,mbgka->mbgk", dq, dq))
+                            <= np.float32(cap) * d
+                            + np.sqrt(np.einsum("mbgka,mbgka->mbgk", slack, slack)))
             else:
                 sub = np.all(dq <= np.float32(np.pi / 2) + slack, axis=-1)
-            ok[alive] = sub
+            ok[:, alive] = sub
             return ok
+
+        def edges(i: int) -> BoolArray:
+            # Column i + 1 is loaded: edges are computed for a block of columns at once, up to
+            # the end of the loaded chunk (an edge from the previous chunk's last column alone).
+            if not (cache["lo"] <= i < cache["hi"]):
+                end = nodes.start + nodes.q.shape[0]
+                hi = i + 1 if i < nodes.start else min(i + EDGE_BLOCK, end - 1)
+                cache.update(lo=i, hi=hi, ok=edge_block(i, hi))
+            return np.asarray(cache["ok"][i - cache["lo"]], dtype=bool)
 
         # A small cost per grid step moved: among routes of equal W, the one that turns less.
         ecost = 1e-6 * np.abs(offs).astype(float)
