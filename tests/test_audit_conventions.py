@@ -690,7 +690,11 @@ def test_hood_pointing_down_runs_through_its_task_frame() -> None:
     from rapidgen.fit.task import choose_task_frame
     from rapidgen.paths.panels import hood_path
     from rapidgen.paths.taskpath import TaskPath
-    from rapidgen.robot.tooldata import DEFAULT_TOOLDATA, default_tool
+    from rapidgen.robot.tooldata import parse_tooldata
+
+    # The flange-aligned frame of the default gun: the hand-made constant phi below was chosen
+    # for it (the default tool's frame is turned 180 deg about the spray axis).
+    tooldata = "[TRUE,[[173.205,0,200],[0.866025,0,0.5,0]],[1.5,[60,0,80],[1,0,0,0],0,0,0]]"
 
     hp = hood_path()
     idx = np.linspace(0, len(hp) - 1, 9).astype(int)
@@ -702,7 +706,7 @@ def test_hood_pointing_down_runs_through_its_task_frame() -> None:
     assert np.all(np.abs(s[:, 4] - math.pi / 2) < math.radians(15))  # theta near 90 deg
     lo = s.min(axis=0) - BOX_MARGIN
     hi = s.max(axis=0) + BOX_MARGIN
-    m = Model(robot_name="IRB 140", robot_file="irb140", tooldata=DEFAULT_TOOLDATA,
+    m = Model(robot_name="IRB 140", robot_file="irb140", tooldata=tooldata,
               task_quaternion=matrix_to_quat(R_task), branch={"cfx": 0}, family={},
               criterion={"name": "manipulability", "limit_margin": 0.1745},
               domain_min=lo, domain_max=hi, normalisation=Normalisation.from_box(lo, hi),
@@ -714,7 +718,7 @@ def test_hood_pointing_down_runs_through_its_task_frame() -> None:
     assert prog.run("main").how == "end"
     ends = np.cumsum([mo.steps for mo in ctrl.motions]) - 1
     ref = expected_rewrite(m, T)
-    tool_T = default_tool().tframe
+    tool_T = parse_tooldata(tooldata).tframe
     for k, row in enumerate(ctrl.joint_log().joints[ends]):
         T_reached = fk_ref(np.radians(row)) @ tool_T
         assert np.max(np.abs(T_reached[:3, 3] - T[k, :3, 3])) * 1000 < 1e-3

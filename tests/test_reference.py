@@ -84,12 +84,23 @@ def test_two_mirror_maxima_at_the_door_centre() -> None:
     np.testing.assert_allclose(W[0, top[0]], W[0, top[1]], rtol=1e-3)
 
 
-def test_phi_zero_is_infeasible_on_part_of_the_door(
-        door_family: tuple[Task, np.ndarray, ref.Family]) -> None:
-    task, s, fam = door_family
-    q0 = task.ik(s, np.zeros(len(s)), fam.cfx)
-    feasible = task.within_limits(q0)
-    assert 0 < np.sum(~feasible) < len(s)
+def test_phi_zero_reaches_the_door_with_the_default_tool_and_not_with_the_flange_aligned_one(
+        ) -> None:
+    """The default tool's frame is turned 180 deg about the spray axis (rapidgen.robot.tooldata)
+    so that phi = 0 reaches every target of the door on some branch; with the flange-aligned
+    frame it is infeasible on part of the door on every branch."""
+    from rapidgen.robot.tooldata import parse_tooldata
+
+    door = car_door_path().matrices()
+    flange = parse_tooldata("[TRUE,[[173.205,0,200],[0.866025,0,0.5,0]],"
+                            "[1.5,[60,0,80],[1,0,0,0],0,0,0]]").tframe
+    for tool, whole in ((TOOL, True), (flange, False)):
+        task = Task(ROBOT, tool)
+        s, _ = task.task_of_pose(door)
+        ok = np.stack([task.within_limits(task.ik(s, np.zeros(len(s)), c)) for c in range(8)])
+        assert bool(ok.all(axis=1).any()) == whole
+        if not whole:
+            assert 0 < np.sum(~ok.any(axis=0)) < len(s) or not ok.all(axis=1).any()
 
 
 @pytest.mark.parametrize("make", [hood_path, side_path])

@@ -9,10 +9,16 @@ seed:
    ``baked/CarDoorBaked.mod`` that calls no function per target);
 4. run the painting program in the interpreter on the IRB 140 controller model
    (``joints.csv``, the controller's joint log);
-5. simulate the paper's comparison: phi = 0 against the fit against the per-point maximum
-   (``phi0.csv``, ``fit.csv``, ``family_max.csv``, ``global_max.csv``, ``summary.json`` and the
-   plots ``manipulability.png``, ``joint_speed.png``, ``axis_speeds.png``, ``ellipsoids.png``,
-   ``executed.png``).
+5. simulate the paper's comparison: the fit against the path-level reference and the three
+   baselines (phi = 0, the path's own orientation, the best constant phi), each on its own
+   best IK branch (``phi0.csv``, ``own.csv``, ``const.csv``, ``fit.csv``, ``reference.csv``, the
+   diagnostics ``family_max.csv`` and ``global_max.csv``, ``summary.json`` and the plots
+   ``manipulability.png`` (Fig. 8), ``joint_speed.png`` (Fig. 9), ``baselines.png``,
+   ``axis_speeds.png``, ``ellipsoids.png``, ``executed.png``).
+
+The door is the paper's (in front of the robot, an S path in 6 s) and the default tool's frame
+is turned about its spray axis so that phi = 0 reaches the whole path, as in the paper's
+Figs. 7-9 (a convention of the tool data, see :mod:`rapidgen.robot.tooldata`).
 """
 
 from __future__ import annotations
@@ -53,8 +59,8 @@ def path_module_text() -> str:
         "rapidgen's built-in car-door S path: three vertical passes joined by two turns,",
         "covered left to right in 6 s. TCP on the surface, spray axis along the normal,",
         "phi = 0 (ZYZ) about the spray axis: the orientation an offline planner exports.",
-        "Units: mm, orient [q1,q2,q3,q4] scalar first. Not every target is reachable with",
-        "phi = 0 (see the comments): that is what rapidgen's RedTarget fixes.",
+        "Units: mm, orient [q1,q2,q3,q4] scalar first. With the default tool phi = 0 reaches",
+        "every target, near a wrist singularity at the second turn: RedTarget does better.",
     ]
     return render_path_module(
         car_door_path(), load_robot(), default_tool(), PATH_MODULE, header=header,
