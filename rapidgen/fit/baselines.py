@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rapidgen.fit.task import Task
+from rapidgen.robot.spec import Robot
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -87,10 +88,31 @@ def _joints8(task: Task, s: FloatArray, phi: FloatArray) -> FloatArray:
     return np.ascontiguousarray(np.moveaxis(kinematics.ik(task.robot, T @ inv), -2, 0))
 
 
+def continued(robot: Robot, q: FloatArray) -> FloatArray:
+    """Joints q[..., N, 6] (rad, IK values in (-pi, pi]) as a controller moves through them:
+    axes 4 and 6 continued by whole turns from target to target along N (they cannot jump a
+    turn between two targets), the run then shifted by whole turns to the middle of their
+    ranges. Rows after an unreachable target restart."""
+    out = np.array(q, dtype=float)
+    flat = out.reshape(-1, out.shape[-2], 6)
+    mid = 0.5 * (robot.q_min + robot.q_max)
+    for b in range(flat.shape[0]):  # per branch (8), not per pose
+        ok = np.isfinite(flat[b]).all(axis=1)
+        if not np.any(ok):
+            continue
+        idx = np.flatnonzero(ok)
+        for run in np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1):
+            for a in (3, 5):
+                v = np.unwrap(flat[b, run, a])
+                flat[b, run, a] = v + np.round((mid[a] - v.mean()) / (2 * np.pi)) * 2 * np.pi
+    return flat.reshape(out.shape)
+
+
 def _evaluate(task: Task, s: FloatArray, phi: FloatArray) -> tuple[FloatArray, FloatArray,
                                                                     BoolArray]:
-    """(q[8, N, 6], U[8, N], feasible[8, N]) of phi[N] at s[N, 5] on every branch."""
-    q = _joints8(task, s, phi)
+    """(q[8, N, 6], U[8, N], feasible[8, N]) of phi[N] at s[N, 5] on every branch, the joints
+    continued along the path as a controller moves (:func:`continued`)."""
+    q = continued(task.robot, _joints8(task, s, phi))
     ok = task.within_limits(q)
     U = np.where(ok, task.manipulability(np.nan_to_num(q)), 0.0)
     return q, U, ok
@@ -99,7 +121,7 @@ def _evaluate(task: Task, s: FloatArray, phi: FloatArray) -> tuple[FloatArray, F
 def evaluate_at(task: Task, s: FloatArray, phi: FloatArray, base: Baseline) -> Baseline:
     """The baseline ``base`` (its name and branch) with rotations phi[M] at other points s[M, 5]
     (rad, m): e.g. between the targets."""
-    q = task.ik(s, phi, base.cfx)
+    q = continued(task.robot, task.ik(s, phi, base.cfx))
     ok = task.within_limits(q)
     U = np.where(ok, task.manipulability(np.nan_to_num(q)), 0.0)
     first = int(np.argmin(ok)) if not np.all(ok) else -1
@@ -165,7 +187,7 @@ def best_constant_phi(task: Task, s: FloatArray, n_grid: int = CONST_GRID,
     best: tuple[float, int, int, float] | None = None  # (score, b, j, worst)
     for flat in order:
         b, j = np.unravel_index(int(flat), sc.shape)
-        q = task.ik(s, np.full(n, phis[j]), int(b))
+        q = continued(task.robot, task.ik(s, np.full(n, phis[j]), int(b)))
         ok = task.within_limits(q)
         U = np.where(ok, task.manipulability(np.nan_to_num(q)), 0.0)
         val = float(U.min()) if ok.all() else -2.0 + float(ok.mean())

@@ -91,13 +91,24 @@ def plot_joint_speed(sim: Simulation, path: Path) -> Path:
 
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(9, 4.5))
+    peaks = {}
     for name in _MAIN:
         r = sim.results[name]
         st = _STYLE[name]
         qn = np.degrees(r.qdot_norm)
-        peak = f", peak {np.nanmax(qn):.0f}" if np.isfinite(qn).any() else ", infeasible"
+        peaks[name] = float(np.nanmax(qn)) if np.isfinite(qn).any() else float("nan")
+        peak = f", peak {peaks[name]:.0f}" if np.isfinite(qn).any() else ", infeasible"
         ax.plot(sim.t, qn, label=f"{LABELS[name]}{peak}", color=st["color"], ls=st["ls"],
                 lw=st["lw"])
+    # A strategy through a singularity peaks orders of magnitude above the others: keep the
+    # scale of the fit and the reference and say which curves leave it (their peak is in the
+    # legend).
+    own_scale = np.nanmax([peaks["fit"], peaks["reference"]])
+    if np.isfinite(own_scale) and np.nanmax(list(peaks.values())) > 4 * own_scale:
+        ax.set_ylim(0, 3 * own_scale)
+        off = [LABELS[n] for n, v in peaks.items() if v > 3 * own_scale]
+        ax.text(0.01, 0.97, "off scale: " + ", ".join(off), transform=ax.transAxes,
+                va="top", fontsize=8)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("joint speed norm ||qdot|| (deg/s)")
     ax.set_title("Norm of joint velocities")
