@@ -92,7 +92,9 @@ MIN_GEOMEAN = 0.98
 #: Hit-and-run samples further than this (rad) from the reference belong to another family.
 SAMPLE_TOLERANCE = math.radians(15.0)
 #: The shortest segment (densified points) that is split further.
-MIN_SEGMENT = 12
+MIN_SEGMENT = 6
+#: At most this many hit-and-run samples (those inside its box) join a segment's fit.
+SEGMENT_SAMPLES = 800
 #: At most this many segments in a model.
 MAX_SEGMENTS = 64
 #: Angle stretches tried by the whole path's term selection, and whether its normalisation is
@@ -396,7 +398,8 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     # The fit at the targets themselves, each with its segment (as generate chooses it).
     from rapidgen.fit.segments import choose_segments
 
-    seg_t, _ = choose_segments(model, task, s_path, ref.cfx, VERIFY_MARGIN)
+    seg_t, _ = choose_segments(model, task, s_path, ref.cfx, VERIFY_MARGIN,
+                               phi_ref=pr.targets.phi)
     phi_t = -model.p_segment(s_path, seg_t)
     q_t = task.ik(s_path, phi_t, ref.cfx)
     ok_t = within_limits(robot, q_t, VERIFY_MARGIN)
@@ -468,6 +471,11 @@ def _fit_segments(task: Task, s: FloatArray, ref: reference.PathReference, samp_
         else:
             blo, bhi = sampling.task_box(s[idx])
         inside = np.all((samp_s >= blo) & (samp_s <= bhi), axis=1)
+        if not first and np.sum(inside) > SEGMENT_SAMPLES:
+            # Evenly thinned (deterministic): a short piece needs few samples beside its points.
+            keep = np.flatnonzero(inside)
+            inside = np.zeros_like(inside)
+            inside[keep[np.linspace(0, keep.size - 1, SEGMENT_SAMPLES).astype(int)]] = True
         S = np.concatenate([s[idx], samp_s[inside]])
         P = np.concatenate([ref.phi[idx], ref.phi[idx][0] + _wrap(samp_phi[inside]
                                                                    - ref.phi[idx][0])])

@@ -27,6 +27,8 @@ IntArray = NDArray[np.int64]
 
 #: Cost of a change of segment between neighbouring targets (in units of -log W).
 SWITCH_COST = 2.0
+#: Scale (rad) of the distance from the reference in the node cost (2 deg).
+REF_SCALE = math.radians(2.0)
 #: The margin (rad) every axis keeps from its range end in a verified program.
 VERIFY_MARGIN = math.radians(0.5)
 
@@ -37,9 +39,15 @@ def segment_phi(model: Model, s: FloatArray, seg: IntArray) -> FloatArray:
 
 
 def choose_segments(model: Model, task: Task, s: FloatArray, cfx: int,
-                    margin: float = VERIFY_MARGIN) -> tuple[IntArray, NDArray[np.bool_]]:
+                    margin: float = VERIFY_MARGIN, phi_ref: FloatArray | None = None
+                    ) -> tuple[IntArray, NDArray[np.bool_]]:
     """(seg[N], usable[N]): the segment of each target s[N, 5] (m, rad) and whether that
     segment's phi keeps every axis within ``margin`` of its range on branch ``cfx``.
+
+    With ``phi_ref[N]`` (rad, the path-level reference at the targets) the node cost is the
+    squared distance (in units of REF_SCALE) of the segment's phi from it instead of -log W:
+    each target then takes the segment that follows the reference there, and a change of
+    segment happens where both agree (no jump of the gun between two targets).
 
     Where no segment is usable at a target, the one whose domain contains it (or the first)
     is returned with usable False; the caller reports it.
@@ -62,6 +70,10 @@ def choose_segments(model: Model, task: Task, s: FloatArray, cfx: int,
         W = U * L
         ok &= W > 0
         usable[:, k] = ok
+        if phi_ref is not None:
+            d = np.remainder(phi - np.asarray(phi_ref) + np.pi, 2 * np.pi) - np.pi
+            cost[0, :, k] = np.where(ok, (d / REF_SCALE) ** 2, np.inf)
+            continue
         with np.errstate(divide="ignore"):
             cost[0, :, k] = np.where(ok, -np.log(np.where(ok, W, 1.0)), np.inf)
     # Targets no segment can serve get a finite cost everywhere (so the route goes through

@@ -142,10 +142,11 @@ def strategy_targets(model: Model, path: TaskPath, robot: Robot | None = None,
     for key, b in bl.items():
         out[key] = _make(key, task, s, b.phi, b.cfx, names=names)
     cfx = int(model.branch["cfx"])
-    seg, _ = choose_segments(model, task, s, cfx, VERIFY_MARGIN)
+    phi_ref, cfx_ref = _reference(task, path, s, phi_own, speed)
+    seg, _ = (choose_segments(model, task, s, cfx, VERIFY_MARGIN, phi_ref=phi_ref)
+              if len(model.segments) > 1 else (np.zeros(len(path), dtype=np.int64), None))
     phi_fit = -model.p_segment(s, seg)
     out["fit"] = _make("fit", task, s, phi_fit, cfx, segment=seg, names=names)
-    phi_ref, cfx_ref = _reference(task, path, s, phi_own, speed)
     out["reference"] = _make("reference", task, s, phi_ref, cfx_ref, names=names)
     return out
 

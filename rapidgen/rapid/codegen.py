@@ -550,8 +550,10 @@ def program_poses(model: Model, path: TaskPath, baked: bool, robot: Robot
         T_new, s = rewrite_poses(model, T_base)
         return T_new, np.zeros(len(path), dtype=np.int64), cfx_i
     s = task_coordinates(model, T_base)
+    # The segment of each target follows the path-level reference for this path.
+    phi_ref, _ = reference_phi(model, path, robot)
     seg, usable = choose_segments(model, task, s, cfx_i if cfx_i is not None else 0,
-                                  VERIFY_MARGIN)
+                                  VERIFY_MARGIN, phi_ref=phi_ref)
     if not np.all(usable):
         k = int(np.argmin(usable))
         inside = [i for i in range(len(model.segments)) if model.in_segment(s[k], i, 1e-6)]
