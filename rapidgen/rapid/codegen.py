@@ -98,7 +98,7 @@ from rapidgen.rapid.formatting import (
     to_float32,
 )
 from rapidgen.rapid.templates import make_environment
-from rapidgen.robot.kinematics import confdata, ik_tcp
+from rapidgen.robot.configurations import nearest_configurations
 from rapidgen.robot.rotations import (
     matrix_from_quaternion,
     matrix_from_zyz,
@@ -495,40 +495,13 @@ def plan_configurations(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray,
                         cfx: int | None) -> tuple[FloatArray, NDArray[np.int64]]:
     """Joint angles and confdata along a path of TCP poses, as a controller would follow it.
 
-    ``T_tcp[N, 4, 4]`` (m, base frame), ``tool_T`` the TCP in tool0. The first target takes
-    the in-range IK solution of branch ``cfx`` (any branch if None) nearest the robot's home;
-    each next target the in-range solution nearest (largest axis difference) the previous one.
-    Returns ``(q[N, 6] rad, conf[N, 4])``. Raises :class:`UserError` for a target with no
-    in-range solution, and where the nearest solution changes cfx (the arm would have to pass
-    a singularity between two linear moves).
+    ``T_tcp[N, 4, 4]`` (m, base frame), ``tool_T`` the TCP in tool0; the first target on branch
+    ``cfx`` (any if None). Returns ``(q[N, 6] rad, conf[N, 4])``; the "refuse" policy of
+    :func:`rapidgen.robot.configurations.nearest_configurations` (an unreachable target or a
+    change of cfx raises :class:`UserError`).
     """
-    qa = ik_tcp(robot, T_tcp, tool_T, within_limits=True)  # [N, K, 6]
-    valid = ~np.isnan(qa[..., 0])
-    conf_all = confdata(robot, np.where(valid[..., None], qa, 0.0))
-    n = qa.shape[0]
-    q = np.empty((n, 6))
-    k_prev = -1
-    for i in range(n):  # sequential by nature: each choice depends on the previous one
-        ok = valid[i].copy()
-        if i == 0:
-            if cfx is not None:
-                ok &= conf_all[i, :, 3] == cfx
-            ref = robot.home
-        else:
-            ref = q[i - 1]
-        if not np.any(ok):
-            extra = f" in the model's branch cfx = {cfx}" if i == 0 and cfx is not None else ""
-            raise UserError(f"path target {i + 1}: with the fitted phi no configuration{extra} is "
-                            f"within the {robot.name}'s axis ranges")
-        dist = np.where(ok, np.max(np.abs(qa[i] - ref), axis=-1), np.inf)
-        k = int(np.argmin(dist))
-        q[i] = qa[i, k]
-        if i > 0 and conf_all[i, k, 3] != conf_all[i - 1, k_prev, 3]:
-            raise UserError(f"path target {i + 1}: the arm configuration (cfx) would change "
-                            f"between targets {i} and {i + 1}; the path crosses a singularity "
-                            f"or an axis range with the fitted phi")
-        k_prev = k
-    return q, confdata(robot, q)
+    pc = nearest_configurations(robot, T_tcp, tool_T, cfx, "refuse")
+    return pc.q, pc.conf
 
 
 # ----------------------------------------------------------------------------- the program

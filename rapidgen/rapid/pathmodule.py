@@ -16,7 +16,7 @@ from rapidgen.paths.taskpath import TaskPath
 from rapidgen.rapid.codegen import robtarget_literal
 from rapidgen.rapid.formatting import check_identifier, format_num
 from rapidgen.rapid.templates import make_environment
-from rapidgen.robot import kinematics
+from rapidgen.robot.configurations import nearest_configurations
 from rapidgen.robot.spec import Robot
 from rapidgen.robot.tooldata import ToolData
 
@@ -26,31 +26,15 @@ def _confdata(robot: Robot, path: TaskPath, tool: ToolData, cfx: int
     """confdata [cf1, cf4, cf6, cfx] per target, and a note per target (empty when reachable).
 
     One IK branch for the whole path, as a programmer teaches it: the branch (confdata cfx)
-    that reaches the most targets within the axis ranges, ``cfx`` on a tie. Along the path
-    each target takes the solution of that branch nearest the previous target's joints, so
-    that the programmed confdata describe one continuous motion.
+    that reaches the most targets within the axis ranges, ``cfx`` on a tie; each target takes
+    the solution of that branch nearest the previous target's joints, so that the programmed
+    confdata describe one continuous motion (the "skip" policy of
+    :func:`rapidgen.robot.configurations.nearest_configurations`).
     """
-    T0 = path.matrices() @ np.linalg.inv(tool.tframe)
-    q = kinematics.ik_all(robot, T0, within_limits=True)  # (N, K, 6)
-    conf = kinematics.confdata(robot, np.nan_to_num(q))
-    ok = np.asarray(np.all(np.isfinite(q), axis=-1), dtype=bool)
-    counts = [int(np.sum(np.any(ok & (conf[..., 3] == b), axis=1))) for b in range(8)]
-    best = max(range(8), key=lambda b: (counts[b], b == cfx))
-    out = np.zeros((len(path), 4), dtype=np.int64)
-    notes: list[str] = []
-    prev = 0.5 * (robot.q_min + robot.q_max)
-    for i in range(len(path)):
-        cand = np.flatnonzero(ok[i] & (conf[i, :, 3] == best))
-        if cand.size == 0:
-            notes.append(f"not reachable as programmed: no configuration of branch cfx={best} "
-                         "within the axis ranges")
-            out[i] = [0, 0, 0, best]
-            continue
-        k = cand[np.argmin(np.sum((q[i, cand] - prev) ** 2, axis=1))]
-        prev = q[i, k]
-        out[i] = conf[i, k]
-        notes.append("")
-    return out, notes
+    pc = nearest_configurations(robot, path.matrices(), tool.tframe, cfx, "skip")
+    notes = ["" if r else f"not reachable as programmed: no configuration of branch "
+             f"cfx={pc.branch} within the axis ranges" for r in pc.reached]
+    return pc.conf, notes
 
 
 def render_path_module(path: TaskPath, robot: Robot, tool: ToolData, module: str,
