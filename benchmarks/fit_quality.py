@@ -3,7 +3,7 @@
     python benchmarks/fit_quality.py [--samples 5000] [--seed 1] [--weightings] [--cli]
 
 For the built-in car door, a hood (spray axis nearly straight down: task frame) and a panel off
-to the side (rapidgen.paths_extra), it runs the whole fit (rapidgen.cmd_fit.fit_model) and
+to the side (rapidgen.paths.panels), it runs the whole fit (rapidgen.fit.pathfit.fit_model) and
 prints:
 
 - held-out RMS and max of phi_fit - phi* (deg) on samples the fit never saw, and the terms;

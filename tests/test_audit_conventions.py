@@ -65,7 +65,7 @@ def quat_to_matrix(q: Any) -> F:
 
 def matrix_to_quat(R: F) -> F:
     """Scalar-first unit quaternion of a rotation matrix (w >= 0), by the trace method with the
-    largest-diagonal branch (independent of rapidgen.rotations)."""
+    largest-diagonal branch (independent of rapidgen.robot.rotations)."""
     t = np.trace(R)
     if t > 0:
         w = 0.5 * math.sqrt(1 + t)

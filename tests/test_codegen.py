@@ -1,7 +1,8 @@
 """The code generator, Python side: templates, numbers, names, the offline rewrite, the program.
 
 The generated RAPID is run in the interpreter by tests/test_codegen_run.py; here the modules are
-checked as text against independent computations (rapidgen.model, rapidgen.kinematics).
+checked as text against independent computations (rapidgen.fit.modelfile,
+rapidgen.robot.kinematics).
 """
 
 from __future__ import annotations
@@ -478,3 +479,16 @@ def test_cli_names_the_path_file_of_a_target_outside_the_domain(
     assert rc == 1
     assert err.startswith(f"{src}: error: path target 4 is outside the domain")
     assert "x = 700 not in [500, 600]" in err
+
+
+def test_optional_parameters_are_declared_after_a_comma(model: Any) -> None:
+    """``tooldata Tool, \\wobjdata WObj``: the form third-party RAPID grammars accept (issue 10)."""
+    import re
+
+    text = codegen.render_redundancy(model).text
+    heads = [ln for ln in text.splitlines() if re.match(r"\s*(LOCAL\s+)?(FUNC|PROC)\b", ln)]
+    with_optional = [h for h in heads if "\\" in h]
+    assert with_optional, heads
+    for h in with_optional:
+        assert re.search(r",\s*\\\w+\s+\w+", h), h
+        assert not re.search(r"\w\s+\\\w+\s+\w+", h.split("(", 1)[1]), h

@@ -28,7 +28,7 @@ from rapidgen.robot import kinematics
 from rapidgen.robot.rotations import quaternion_from_matrix
 from rapidgen.robot.spec import load_robot
 from rapidgen.sim.controller import LOG_COLUMNS, IRB140Controller
-from rapidgen.sim.runner import run_program, run_sources
+from rapidgen.sim.runner import run_program
 
 ROBOT = load_robot("irb140")
 POS = Pos("<test>", 1, 1)
@@ -394,7 +394,7 @@ def test_joint_log_columns_csv_and_manipulability(tmp_path: Path) -> None:
     src = program(HOME_ABSJ + "    MoveAbsJ [[20,10,-20,30,60,40],[9E9,9E9,9E9,9E9,9E9,9E9]],"
                   " v500, fine, tool0;\n")
     out = tmp_path / "joints.csv"
-    res = run_sources({"t.mod": src}, log_path=out)
+    res = run_program({"t.mod": src}, log_path=out)
     data = np.loadtxt(out, delimiter=",", skiprows=1)
     assert out.read_text().splitlines()[0] == ",".join(LOG_COLUMNS)
     assert data.shape == (len(res.log), 15)

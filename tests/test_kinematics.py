@@ -6,7 +6,7 @@ Independent references used here:
 - poses derived by hand from the arm's drawing (product of exponentials about the joint axes at
   the zero pose, written out in this file);
 - a plain standard-DH matrix product (textbook formula, per link), not the closed form of
-  rapidgen.kinematics;
+  rapidgen.robot.kinematics;
 - py-opw-kinematics (a Rust OPW solver), when installed;
 - finite differences of FK for the Jacobian; the determinant's closed form derived by hand.
 """

@@ -1,4 +1,5 @@
-"""The one number filter and the identifier checks of the code generator (rapidgen.rapidfmt)."""
+"""The one number filter and the identifier checks of the code generator
+(rapidgen.rapid.formatting)."""
 
 from __future__ import annotations
 

@@ -100,3 +100,25 @@ def test_bad_json_reports_position(tmp_path: Path) -> None:
 def test_unknown_builtin_name() -> None:
     with pytest.raises(UserError, match=r"unknown robot 'irb9999'.*irb140"):
         load_robot("irb9999")
+
+
+def test_every_source_cites_a_publication_not_a_local_file() -> None:
+    """The data file's sources must make sense to a reader elsewhere (issue 10)."""
+    import json
+    import re
+
+    doc = json.loads(DATA.read_text(encoding="utf-8"))
+
+    def sources(node: object) -> list[str]:
+        if isinstance(node, dict):
+            return [v for k, v in node.items() if k == "source" and isinstance(v, str)] + [
+                s for v in node.values() for s in sources(v)]
+        if isinstance(node, list):
+            return [s for v in node for s in sources(v)]
+        return []
+
+    found = sources(doc)
+    assert found
+    local = [s for s in found if re.search(r"(^|[\s;(])(/|\.\./|[A-Za-z]:\\)\S", s)
+             or re.search(r"\.txt\b", s)]
+    assert not local, local

@@ -6,7 +6,7 @@
 writes ``DIR/Redundancy.mod`` (the fitted p(s), the ZYZ routines and ``RedTarget``) and, with a
 path, the painting program ``DIR/<NAME>.mod`` (plus ``<NAME>_1.mod``, ... for a path longer
 than ``--max-targets`` targets). Every file is named after the module it holds. All files are
-written atomically together: on any error nothing is written. See :mod:`rapidgen.codegen` for
+written atomically together: on any error nothing is written. See :mod:`rapidgen.rapid.codegen` for
 what the modules contain and why.
 """
 

@@ -35,7 +35,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def make_controller(args: argparse.Namespace) -> Controller:
     """The controller behind the motion instructions: the IRB 140 controller model
-    (:class:`rapidgen.controller.IRB140Controller`, 4 ms interpolation, start at the robot
+    (:class:`rapidgen.sim.controller.IRB140Controller`, 4 ms interpolation, start at the robot
     file's home), which keeps the joint log that ``--log`` writes."""
     return IRB140Controller(log=args.log is not None)
 

@@ -4,7 +4,7 @@
                       [--speed MM_S] [--log joints.csv | --no-execute]
 
 Writes ``phi0.csv``, ``fit.csv``, ``family_max.csv``, ``global_max.csv`` (one per strategy, see
-:mod:`rapidgen.simulate` for the columns and units), ``summary.json`` and the plots
+:mod:`rapidgen.sim.simulate` for the columns and units), ``summary.json`` and the plots
 ``manipulability.png``, ``joint_speed.png``, ``axis_speeds.png``, ``ellipsoids.png`` and, when
 the generated program was executed, ``executed.png`` with ``joints.csv`` (the controller log).
 """

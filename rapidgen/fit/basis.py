@@ -2,7 +2,7 @@
 
 A basis function of the task s = (x, y, z, psi, theta) is evaluated on the *normalised* task
 ``u = (s - center) / scale`` (the box normalisation maps the fit's domain onto [-1, 1]^5;
-the fit may move the centres and widen the angle scales, see :mod:`rapidgen.fitting`):
+the fit may move the centres and widen the angle scales, see :mod:`rapidgen.fit.fitting`):
 
     p_k(u) = u_x^a * u_y^b * u_z^c * f(u_psi) * g(u_theta)
 

@@ -8,7 +8,7 @@ s; we fit p. Steps:
 2. split off a held-out set (default 20 %) that neither the coefficients nor the term selection
    ever see; every error figure reported is measured on it;
 3. greedy forward selection (orthogonal matching pursuit with exact least-squares refits): from
-   the dictionary of :func:`rapidgen.basis.candidate_terms`, starting with the constant, add
+   the dictionary of :func:`rapidgen.fit.basis.candidate_terms`, starting with the constant, add
    the term whose orthogonalised column removes the most weighted residual, until ``terms``
    terms, or the training RMS reaches ``rms_deg``, or ``max_terms``;
 4. the normalisation is part of the fit. The model format allows any per-variable centre and

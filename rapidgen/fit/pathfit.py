@@ -3,13 +3,13 @@
 Pipeline (:func:`fit_model`, also used by the demo and the quality benchmark):
 
 1. the path's TCP poses give the task points s (a task frame is chosen if the spray axis comes
-   near straight up or down, see :func:`rapidgen.task.choose_task_frame`);
-2. :func:`rapidgen.reference.choose_family` picks the IK branch and the family of maxima of
+   near straight up or down, see :func:`rapidgen.fit.task.choose_task_frame`);
+2. :func:`rapidgen.fit.reference.choose_family` picks the IK branch and the family of maxima of
    W(phi) = U * L that runs through the whole path with the largest mean W; the family is
    followed on a densified path for the reference phi*(s) and the seeds;
-3. hit-and-run (:mod:`rapidgen.sampling`) draws ``samples`` configurations on that family in
+3. hit-and-run (:mod:`rapidgen.fit.sampling`) draws ``samples`` configurations on that family in
    the task box (the path's s range plus a margin);
-4. :func:`rapidgen.fitting.fit_p` fits p with term selection and reports held-out errors;
+4. :func:`rapidgen.fit.fitting.fit_p` fits p with term selection and reports held-out errors;
 5. along the path the fit is compared with phi* (same family) and with phi = 0.
 
 Units: CLI values about poses are mm and deg as everywhere at the RAPID boundary; inside, m and
@@ -49,7 +49,7 @@ DENSIFY = 4
 DEFAULT_SAMPLES = 5000
 DEFAULT_STEPS = 20
 DEFAULT_MU = 0.04
-#: Least-squares weightings of ``--weight`` (see rapidgen.fitting).
+#: Least-squares weightings of ``--weight`` (see rapidgen.fit.fitting).
 WEIGHTINGS = ("none", "curvature", "loss")
 #: Reweighting rounds of the "loss" weighting.
 LOSS_ITERATIONS = 3
@@ -290,7 +290,7 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
                 "seed_point": fam.seed_index, "seed_rank": fam.seed_rank,
                 "maxima_at_seed": fam.seed_count},
         criterion={"name": "manipulability", "definition": "U*L, U = |det J|, L = smooth "
-                   "axis-range factor (rapidgen.task)", "limit_margin": float(limit_margin)},
+                   "axis-range factor (rapidgen.fit.task)", "limit_margin": float(limit_margin)},
         domain_min=lo, domain_max=hi, normalisation=fr.normalisation,
         terms=fr.terms, coefs=fr.coefs,
         errors={"rms_deg": fr.rms_deg, "max_deg": fr.max_deg, "held_out": fr.held_out,

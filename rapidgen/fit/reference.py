@@ -1,7 +1,7 @@
 """The per-point reference phi*(s): the best rotation about the spray axis, by direct search.
 
 For every task point s (m, rad) and one IK branch (confdata cfx), the criterion W = U * L (see
-:mod:`rapidgen.task`) is evaluated on a grid of phi in batch, and a local maximum refined by a
+:mod:`rapidgen.fit.task`) is evaluated on a grid of phi in batch, and a local maximum refined by a
 batched golden-section search. This is the "maximum achievable" curve of the paper's Fig. 8.
 
 Along a self-motion W(phi) usually has two local maxima of similar height, and which is higher

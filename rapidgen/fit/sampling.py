@@ -4,7 +4,7 @@ Every chain starts from a configuration on the chosen family of maxima (the path
 configurations, then samples drawn earlier, as step 2 of the paper's pseudo-code picks "a
 random sample from the ones generated previously") and makes T moves. One move:
 
-1. g = dsigma/dq (6-vector, closed form: :meth:`rapidgen.task.Task.sigma_and_gradient`);
+1. g = dsigma/dq (6-vector, closed form: :meth:`rapidgen.fit.task.Task.sigma_and_gradient`);
 2. a random unit direction v in the null space of g (a standard normal vector with its
    component along g removed: uniform on the unit sphere of that 5-D space);
 3. q' = q + mu v;

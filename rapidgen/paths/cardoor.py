@@ -36,7 +36,7 @@ The painting path is an S: three vertical passes at y = +0.25, 0 and -0.25 m (th
 right), top to bottom, bottom to top, top to bottom, joined by two half-circle turns of radius
 0.125 m (drawn in the (y, v) coordinates), all on the surface. It is covered at constant speed
 in 6 s. The spray axis (the TCP frame's z axis) points into the surface along its normal, and
-the TCP lies on the surface: the standoff is part of the tool (see ``rapidgen.tooldata``). The
+the TCP lies on the surface: the standoff is part of the tool (see ``rapidgen.robot.tooldata``). The
 rotation about the spray axis is the ZYZ angle phi = 0, the paper's baseline.
 """
 

@@ -8,7 +8,7 @@ s; orientations are unit quaternions, scalar first.
     A horizontal panel like a car hood, 0.36 m by 0.40 m, in front of the robot and below the
     shoulder, bulging upwards. The spray axis points nearly straight down, theta ~ 180 deg in
     the base frame, where ZYZ is singular: the fit has to use a task frame
-    (:func:`rapidgen.task.choose_task_frame`).
+    (:func:`rapidgen.fit.task.choose_task_frame`).
 ``side_path``
     A vertical panel off to the robot's left (base +y), facing it: the spray axis points along
     +y, away from the robot into the panel, psi ~ +90 deg.

@@ -1,9 +1,10 @@
 """RAPID code generation: the redundancy module and the painting program (paper Fig. 5, 7.2).
 
 The generated code is rendered from the Jinja templates in ``templates/`` (shipped as the
-package ``rapidgen.templates``). Every number is written by :func:`rapidgen.rapidfmt.format_num`
-(float32-exact shortest literals) and every name is checked by
-:mod:`rapidgen.rapidfmt`; the templates hold RAPID text and no arithmetic.
+package ``rapidgen.templates``). Every number is written by
+:func:`rapidgen.rapid.formatting.format_num` (float32-exact shortest literals) and every
+name is checked by :mod:`rapidgen.rapid.formatting`; the templates hold RAPID text and no
+arithmetic.
 
 What is generated
 -----------------
@@ -29,7 +30,7 @@ The redundancy module (``redundancy.mod.j2``, default name ``Redundancy``):
   a value near 1. q and -q give the same psi, theta, phi (the sum shifts by 360, which the
   wrap into (-180, 180] removes). Where sin(theta/2) < 1E-7 cos(theta/2) (theta = 0) or the
   reverse (theta = 180), psi and phi are not separable: phi = 0 and psi carries the rotation,
-  as in :mod:`rapidgen.rotations`.
+  as in :mod:`rapidgen.robot.rotations`.
 - ``RedTarget(Target, Tool \\WObj)``: the robtarget with phi replaced by -p(s): position, spray
   axis, confdata and external axes unchanged, orient normalised (w >= 0). s is computed in the
   robot base frame, taking the work object's user and object frames into account (world frame =

@@ -1,7 +1,8 @@
 """A painting path written as a plain RAPID module: named robtargets and a ``main`` of MoveL.
 
 This is the form an offline path planner hands a robot programmer, and the form
-``rapidgen fit --path`` and ``rapidgen generate --path`` read back (:mod:`rapidgen.rapidpath`).
+``rapidgen fit --path`` and ``rapidgen generate --path`` read back
+(:mod:`rapidgen.paths.rapidmodule`).
 The orientations are the path's own (for the built-in car door: phi = 0); the confdata follow
 one IK branch continuously (see :func:`_confdata`), and a target that branch cannot reach
 within the axis ranges carries a comment saying it is not reachable as programmed. Units: mm

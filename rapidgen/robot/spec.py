@@ -2,7 +2,7 @@
 
 A robot file (``rapidgen/robot/data/<name>.json``) stores numbers as data sheets give them
 (mm, deg, deg/s), each field as ``{"value": ..., "unit": ..., "source": ...}``. The loader
-converts to metres, radians and rad/s. The kinematics of :mod:`rapidgen.kinematics` handle any
+converts to metres, radians and rad/s. The kinematics of :mod:`rapidgen.robot.kinematics` handle any
 arm of this kind: six revolute axes, standard DH, ortho-parallel base and spherical wrist, i.e.
 
 - ``alpha = [-90, 0, -90, 90, -90, 0]`` deg,

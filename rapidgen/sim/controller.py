@@ -91,7 +91,7 @@ near 0 deg) and 50028 "Jog in wrong direction" (industrialmonitordirect.com know
 Joint log (:meth:`IRB140Controller.joint_log`): one row per interpolation step, columns
 ``t, j1..j6`` (s, deg), ``x, y, z`` (mm) and ``q1..q4`` of the TCP of the tool that instruction
 used, in the base (world) frame, computed by forward kinematics from the logged joints, and the
-manipulability ``U = |det J|`` of paper eq. (13) (:meth:`rapidgen.task.Task.manipulability`).
+manipulability ``U = |det J|`` of paper eq. (13) (:meth:`rapidgen.fit.task.Task.manipulability`).
 """
 
 from __future__ import annotations

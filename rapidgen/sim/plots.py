@@ -1,4 +1,4 @@
-"""PNG plots of a :class:`rapidgen.simulate.Simulation` (the paper's Figs. 6 to 10).
+"""PNG plots of a :class:`rapidgen.sim.simulate.Simulation` (the paper's Figs. 6 to 10).
 
 matplotlib with the Agg backend (no screen needed). Axes are labelled with units: time in s,
 manipulability U = |det J| in m^3, joint speeds in deg/s, positions in mm.

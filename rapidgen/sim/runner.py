@@ -1,7 +1,7 @@
 """Run RAPID modules against the IRB 140 controller model: the Python entry point of ``run``.
 
 :func:`run_program` loads and checks the modules with the interpreter (:mod:`rapidinterp`),
-runs the entry routine with an :class:`~rapidgen.controller.IRB140Controller` behind the motion
+runs the entry routine with an :class:`~rapidgen.sim.controller.IRB140Controller` behind the motion
 instructions and returns the ``TPWrite`` lines, the joint log and the controller. Errors are the
 interpreter's (:class:`rapidinterp.errors.RapidError`, positioned ``FILE:LINE:COL``); on an error
 no log file is written.
@@ -9,7 +9,7 @@ no log file is written.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,7 +19,7 @@ from rapidinterp.api import load_files, load_sources
 from rapidgen.robot.spec import Robot
 from rapidgen.sim.controller import DEFAULT_PERIOD, IRB140Controller, JointLog
 
-__all__ = ["RunResult", "run_program", "run_sources"]
+__all__ = ["RunResult", "run_program"]
 
 
 @dataclass
@@ -34,13 +34,8 @@ class RunResult:
     how: str
 
 
-def _make(robot: Robot | str | Path, period: float,
-          start_joints: Sequence[float] | None) -> IRB140Controller:
-    return IRB140Controller(robot, period=period, start_joints=start_joints)
-
-
 def run_program(
-    mod_paths: Iterable[str | Path],
+    modules: Iterable[str | Path] | Mapping[str, str],
     entry: str = "main",
     log_path: str | Path | None = None,
     *,
@@ -49,31 +44,19 @@ def run_program(
     start_joints: Sequence[float] | None = None,
     output: Callable[[str], None] | None = None,
 ) -> RunResult:
-    """Run PROC ``entry`` of the modules ``mod_paths`` on the controller model.
+    """Run PROC ``entry`` of RAPID modules on the controller model.
 
-    ``log_path``: write the joint log there as CSV (columns
-    :data:`rapidgen.controller.LOG_COLUMNS`). ``period`` (s): interpolation period.
+    ``modules``: module files, or module texts as ``{file name: text}`` (the names are what
+    error messages cite). ``log_path``: write the joint log there as CSV (columns
+    :data:`rapidgen.sim.controller.LOG_COLUMNS`). ``period`` (s): interpolation period.
     ``start_joints`` (deg): the joints at program start (default: the robot file's home).
     ``output``: called with each TPWrite line as it is written.
     """
-    controller = _make(robot, period, start_joints)
-    prog = load_files([Path(p) for p in mod_paths], controller=controller, output=output)
-    return _finish(prog.run(entry), controller, log_path)
-
-
-def run_sources(
-    sources: dict[str, str] | str,
-    entry: str = "main",
-    log_path: str | Path | None = None,
-    *,
-    robot: Robot | str | Path = "irb140",
-    period: float = DEFAULT_PERIOD,
-    start_joints: Sequence[float] | None = None,
-    output: Callable[[str], None] | None = None,
-) -> RunResult:
-    """:func:`run_program` for module texts (``{file name: text}`` or one text)."""
-    controller = _make(robot, period, start_joints)
-    prog = load_sources(sources, controller=controller, output=output)
+    controller = IRB140Controller(robot, period=period, start_joints=start_joints)
+    if isinstance(modules, Mapping):
+        prog = load_sources(dict(modules), controller=controller, output=output)
+    else:
+        prog = load_files([Path(p) for p in modules], controller=controller, output=output)
     return _finish(prog.run(entry), controller, log_path)
 
 

@@ -9,7 +9,7 @@ the free rotation phi about the spray axis are compared:
     phi = -p(s), the fitted model, exactly what the generated RAPID applies to every pose.
 ``family_max``
     the per-point maximum of the criterion in the family the fit follows: the local maximum of
-    W(phi) = U * L nearest to the fit's phi (``rapidgen.reference.track_phi``).
+    W(phi) = U * L nearest to the fit's phi (``rapidgen.fit.reference.track_phi``).
 ``global_max``
     the highest local maximum of W(phi) on the same IK branch, wherever it differs from the
     family's (it may jump between families: it is a bound, not a motion a robot can follow).
@@ -19,7 +19,7 @@ follows continuity along the path. Where a strategy's pose is out of reach or an
 range, its configuration is NaN and the point is reported infeasible, never plotted as a zero.
 
 Units: inside Python m, rad, s. CSV files and plots: mm, deg, deg/s; the manipulability U is
-``|det J|`` (m^3, see ``rapidgen.task``).
+``|det J|`` (m^3, see ``rapidgen.fit.task``).
 """
 
 from __future__ import annotations

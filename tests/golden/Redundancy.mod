@@ -17,7 +17,7 @@ MODULE Redundancy
     ! Use:  MoveL RedTarget(pTarget, tSprayGun \WObj:=wobjPaint), v500, z10, tSprayGun \WObj:=wobjPaint;
     !
     ! Global routines:
-    !   RedTarget(Target, Tool \WObj)       robtarget with phi := -p(s)
+    !   RedTarget(Target, Tool \WObj)      robtarget with phi := -p(s)
     !   RedP(x, y, z, psi, theta)        p(s) [deg]
     !   RedInDomain(x, y, z, psi, theta) TRUE inside the fitted domain
     !   RedZYZFromQuat(q)              ZYZ angles [deg] of an orient
@@ -177,7 +177,7 @@ MODULE Redundancy
         RETURN NormQ(q);
     ENDFUNC
 
-    FUNC robtarget RedTarget(robtarget Target, tooldata Tool \wobjdata WObj)
+    FUNC robtarget RedTarget(robtarget Target, tooldata Tool, \wobjdata WObj)
         ! Target with its rotation phi about the spray axis replaced by -p(s). Position, spray
         ! axis (the TCP's z axis), confdata and external axes are kept; the orient comes out
         ! normalised. Tool must be the tool the model was fitted for (held by the robot);
