@@ -43,8 +43,9 @@ from . import controller as C  # noqa: N812
 from . import rtypes as T  # noqa: N812
 from .controller import Controller, RecordingController
 from .errors import Pos, RapidError, RapidSemanticError
-from .evaluator import DEFAULT_STEP_BUDGET, Program, ProgramExit, RoutineInfo, Runtime
 from .parser import parse
+from .program import Program
+from .runtime import DEFAULT_STEP_BUDGET, ProgramExit, RoutineInfo, Runtime
 from .values import f32
 
 __all__ = ["RapidProgram", "RunResult", "from_rapid", "load_files", "load_sources", "to_rapid"]

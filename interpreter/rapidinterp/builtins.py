@@ -7,9 +7,10 @@ used. Angles at the RAPID level are degrees. ``num`` results are rounded to floa
 
 Arguments for VAR/INOUT/PERS parameters arrive as references ``(container, key, rounder)``:
 the value is ``container[key]`` and ``rounder`` rounds a result to the data's type (float32
-for num, identity for dnum). Implementations receive ``(ctx, pos, *args)`` (``ctx`` is the running
-:class:`~rapidinterp.evaluator.Runtime`), or only ``*args`` when ``pure`` is set (fast path for
-math). Absent optional arguments are :data:`ABSENT`; a present switch is ``True``.
+for num, identity for dnum). Implementations receive ``(ctx, pos, *args)`` (``ctx`` is the
+running :class:`~rapidinterp.runtime.Runtime`, which does not know the compiler), or only
+``*args`` when ``pure`` is set (fast path for math). Absent optional arguments are
+:data:`ABSENT`; a present switch is ``True``.
 """
 
 from __future__ import annotations
@@ -17,28 +18,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from . import controller as C  # noqa: N812
 from . import rtypes as T  # noqa: N812
 from .errors import ControllerError, Pos, RapidRuntimeError
+from .runtime import ABSENT, Runtime
 from .values import ERROR_NUMBERS, f32, fmt_num, fmt_value, num_to_str, round_half_away
-
-if TYPE_CHECKING:
-    from .evaluator import Runtime
-
-
-class _Absent:
-    __slots__ = ()
-
-    def __repr__(self) -> str:
-        return "ABSENT"
-
-    def __bool__(self) -> bool:
-        return False
-
-
-ABSENT: Any = _Absent()
 
 # A marker type for parameters that take num or dnum (Abs, Incr ...) and any type (ValToStr).
 ANYNUM = T.RType("num", "anynum")
@@ -575,6 +561,23 @@ def _zone_opts() -> list[BParam]:
     return [P("Z", NUM, opt=True), P("Inpos", T.RType("stoppointdata", "record"), opt=True)]
 
 
+def _speed(ctx: Runtime, speed: list[float], v: Any) -> C.SpeedData:
+    """speeddata with \\V overriding v_tcp (mm/s); named after the Speed argument."""
+    s = speed_obj(speed, ctx.arg_names.get("SPEED", ""))
+    if v is not ABSENT:
+        s = C.SpeedData(float(v), s.v_ori, s.v_leax, s.v_reax, s.name)
+    return s
+
+
+def _zone(ctx: Runtime, zone: list[Any], z: Any) -> C.ZoneData:
+    """zonedata with \\Z overriding the TCP zone radius (mm); named after the Zone argument."""
+    zz = zone_obj(zone, ctx.arg_names.get("ZONE", ""))
+    if z is not ABSENT:
+        zz = C.ZoneData(zz.finep, float(z), zz.pzone_ori, zz.pzone_eax, zz.zone_ori,
+                        zz.zone_leax, zz.zone_reax, zz.name)
+    return zz
+
+
 def _check_point(v: list[Any], pos: Pos, what: str) -> None:
     _q(v[1], pos, what)
 
@@ -611,8 +614,8 @@ def _movel(ctx: Runtime, pos: Pos, conc: Any, to: Any, id_: Any, speed: Any, v: 
     [\\Corr]: linear move."""
     _check_point(to, pos, "MoveL")
     tw, ww = _motion_tool_wobj(ctx, tool, wobj)
-    ctx.call_controller(pos, ctx.controller.move_l, robtarget_obj(to), ctx.speed(speed, v),
-                        ctx.zone(zone, z), tw, ww, time=_time(t), pos=pos)
+    ctx.call_controller(pos, ctx.controller.move_l, robtarget_obj(to), _speed(ctx, speed, v),
+                        _zone(ctx, zone, z), tw, ww, time=_time(t), pos=pos)
 
 
 @_reg("MoveJ", [P("Conc", T.SWITCH, opt=True), P("ToPoint", T.ROBTARGET), *_MOVE_OPTS,
@@ -624,8 +627,8 @@ def _movej(ctx: Runtime, pos: Pos, conc: Any, to: Any, id_: Any, speed: Any, v: 
     axis-interpolated move."""
     _check_point(to, pos, "MoveJ")
     tw, ww = _motion_tool_wobj(ctx, tool, wobj)
-    ctx.call_controller(pos, ctx.controller.move_j, robtarget_obj(to), ctx.speed(speed, v),
-                        ctx.zone(zone, z), tw, ww, time=_time(t), pos=pos)
+    ctx.call_controller(pos, ctx.controller.move_j, robtarget_obj(to), _speed(ctx, speed, v),
+                        _zone(ctx, zone, z), tw, ww, time=_time(t), pos=pos)
 
 
 @_reg("MoveC", [P("Conc", T.SWITCH, opt=True), P("CirPoint", T.ROBTARGET),
@@ -640,7 +643,7 @@ def _movec(ctx: Runtime, pos: Pos, conc: Any, cir: Any, to: Any, id_: Any, speed
     _check_point(to, pos, "MoveC")
     tw, ww = _motion_tool_wobj(ctx, tool, wobj)
     ctx.call_controller(pos, ctx.controller.move_c, robtarget_obj(cir), robtarget_obj(to),
-                        ctx.speed(speed, v), ctx.zone(zone, z), tw, ww, time=_time(t), pos=pos)
+                        _speed(ctx, speed, v), _zone(ctx, zone, z), tw, ww, time=_time(t), pos=pos)
 
 
 @_reg("MoveAbsJ", [P("Conc", T.SWITCH, opt=True), P("ToJointPos", T.JOINTTARGET),
@@ -654,7 +657,7 @@ def _moveabsj(ctx: Runtime, pos: Pos, conc: Any, to: Any, noeoffs: Any, id_: Any
     [\\Inpos] Tool [\\WObj]: axis move to joint angles (deg)."""
     tw, ww = _motion_tool_wobj(ctx, tool, wobj)
     ctx.call_controller(pos, ctx.controller.move_abs_j, jointtarget_obj(to),
-                        ctx.speed(speed, v), ctx.zone(zone, z), tw, ww, time=_time(t), pos=pos)
+                        _speed(ctx, speed, v), _zone(ctx, zone, z), tw, ww, time=_time(t), pos=pos)
 
 
 @_reg("ConfJ", [P("On", T.SWITCH, opt=True, group=1), P("Off", T.SWITCH, opt=True, group=1)])

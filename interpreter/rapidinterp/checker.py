@@ -1,9 +1,9 @@
-"""Static checks that the evaluator's compiler runs before anything executes.
+"""Static checks that the compiler runs before anything executes.
 
-The compiler (:mod:`rapidinterp.evaluator`) resolves every name and type while it turns the
-AST into closures, so "checking" a program is compiling it: this module holds the rules it
-applies, kept apart so that ``rapidgen check`` and the tests can name them, and the entry point
-:func:`check_sources` that loads modules without running anything.
+The compiler (:mod:`rapidinterp.program`) resolves every name and type while it turns the
+AST into closures, so "checking" a program is compiling it. The rule helpers live in
+:mod:`rapidinterp.rules` (re-exported here); this module lists the rules and holds the entry
+point :func:`check_sources` that loads modules without running anything.
 
 Rules (each violation is a :class:`~rapidinterp.errors.RapidSemanticError` with a position):
 
@@ -22,33 +22,13 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from . import rtypes as T  # noqa: N812
-from .errors import Pos, RapidError, RapidSemanticError
+from .errors import RapidError
+from .parser import parse
+from .program import Program
+from .rules import require_assignable, require_bool, require_numeric, type_mismatch
 
-
-def type_mismatch(what: str, expected: T.AnyType, got: T.AnyType, pos: Pos) -> RapidSemanticError:
-    """The error for a value of type ``got`` where ``expected`` is required."""
-    return RapidSemanticError(
-        f"type mismatch: {what} expects {T.type_name(expected)}, got {T.type_name(got)}", pos
-    )
-
-
-def require_assignable(what: str, target: T.AnyType, value: T.AnyType, pos: Pos) -> None:
-    """Raise a type mismatch unless ``value`` may be stored into ``target``."""
-    if not T.assignable(target, value):
-        raise type_mismatch(what, target, value, pos)
-
-
-def require_bool(what: str, t: T.AnyType, pos: Pos) -> None:
-    """Conditions of IF/WHILE and operands of AND/OR/XOR/NOT are bool."""
-    if not (isinstance(t, T.RType) and t.kind == "bool"):
-        raise type_mismatch(what, T.BOOL, t, pos)
-
-
-def require_numeric(what: str, t: T.AnyType, pos: Pos) -> None:
-    """Operands of arithmetic, indices and FOR bounds are num or dnum."""
-    if not (isinstance(t, T.RType) and t.is_numeric):
-        raise type_mismatch(what, T.NUM, t, pos)
+__all__ = ["check_sources", "require_assignable", "require_bool", "require_numeric",
+           "type_mismatch"]
 
 
 def check_sources(sources: Mapping[str, str], syntax_only: bool = False) -> list[RapidError]:
@@ -57,9 +37,6 @@ def check_sources(sources: Mapping[str, str], syntax_only: bool = False) -> list
     ``sources`` maps file names to text. Returns the problems found, in source order, empty
     when clean: every file's syntax error, or (when all files parse) the declaration error
     that stops the check, or the first error of each routine."""
-    from .evaluator import Program
-    from .parser import parse
-
     modules = []
     errors: list[RapidError] = []
     for name, text in sources.items():
