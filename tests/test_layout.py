@@ -76,12 +76,7 @@ def test_the_interpreter_imports_nothing_from_rapidgen() -> None:
     assert not {m: v for m, v in bad.items() if v}
 
 
-@pytest.mark.parametrize("mods", [
-    RAPIDGEN,
-    # The interpreter's evaluator <-> builtins/checker cycle is being split (issue 10): strict,
-    # so the marker must go the moment the cycle does.
-    pytest.param(INTERP, marks=pytest.mark.xfail(strict=True, reason="evaluator split pending")),
-], ids=["rapidgen", "rapidinterp"])
+@pytest.mark.parametrize("mods", [RAPIDGEN, INTERP], ids=["rapidgen", "rapidinterp"])
 def test_no_import_cycles(mods: dict[str, Path]) -> None:
     graph: dict[str, set[str]] = {}
     for m, f in mods.items():
