@@ -16,69 +16,17 @@ running :class:`~rapidinterp.runtime.Runtime`, which does not know the compiler)
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 from . import controller as C  # noqa: N812
 from . import rtypes as T  # noqa: N812
-from .errors import ControllerError, Pos, RapidRuntimeError
+from .builtins_io import apply_triggers, trigger_list
+from .errors import ControllerError, Pos
+from .registry import BUILTINS, BParam, Builtin, P, fill_not_simulated, reg, rt_error, simulate
 from .runtime import ABSENT, Runtime
-from .values import ERROR_NUMBERS, f32, fmt_num, fmt_value, num_to_str, round_half_away
+from .values import f32, fmt_num, fmt_value, num_to_str, round_half_away
 
-# A marker type for parameters that take num or dnum (Abs, Incr ...) and any type (ValToStr).
-ANYNUM = T.RType("num", "anynum")
-ANYTYPE = T.RType("anytype", "anytype")
-
-
-@dataclass(frozen=True)
-class BParam:
-    """A built-in's parameter; ``group`` ties alternatives ``\\X | \\Y`` together."""
-
-    name: str
-    type: T.RType
-    mode: str | None = None
-    optional: bool = False
-    group: int | None = None
-    ndims: int = 0
-
-
-@dataclass(frozen=True)
-class Builtin:
-    """One built-in function (``rtype`` set) or instruction."""
-
-    name: str
-    params: tuple[BParam, ...]
-    impl: Callable[..., Any]
-    rtype: T.RType | None = None
-    pure: bool = False
-
-    @property
-    def is_func(self) -> bool:
-        """True for functions."""
-        return self.rtype is not None
-
-
-BUILTINS: dict[str, Builtin] = {}
-
-
-def _reg(name: str, params: list[BParam], rtype: T.RType | None = None,
-         pure: bool = False) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
-    def deco(fn: Callable[..., Any]) -> Callable[..., Any]:
-        BUILTINS[name.upper()] = Builtin(name, tuple(params), fn, rtype, pure)
-        return fn
-    return deco
-
-
-def P(name: str, t: T.RType, mode: str | None = None, opt: bool = False,
-      group: int | None = None, ndims: int = 0) -> BParam:
-    """Shorthand for a parameter."""
-    return BParam(name, t, mode, opt, group, ndims)
-
-
-def rt_error(errname: str, message: str, pos: Pos) -> RapidRuntimeError:
-    """A catchable runtime error ``errname`` at ``pos``."""
-    return RapidRuntimeError(message, pos, errname, ERROR_NUMBERS[errname])
+ANYNUM, ANYTYPE = T.ANYNUM, T.ANYTYPE
 
 
 NUM, BOOL, STRING = T.NUM, T.BOOL, T.STRING
@@ -87,13 +35,13 @@ _R2D = 180.0 / math.pi
 
 
 # ---- arithmetic (RAPID reference, "Functions") -----------------------------------------------
-@_reg("Abs", [P("Input", ANYNUM)], ANYNUM, pure=True)
+@reg("Abs", [P("Input", ANYNUM)], ANYNUM, pure=True)
 def _abs(x: float) -> float:
     """Abs: absolute value (num or dnum)."""
     return abs(x)
 
 
-@_reg("Sqrt", [P("Value", NUM)], NUM)
+@reg("Sqrt", [P("Value", NUM)], NUM)
 def _sqrt(ctx: Runtime, pos: Pos, x: float) -> float:
     """Sqrt: square root; a negative argument is an argument error."""
     if x < 0:
@@ -101,7 +49,7 @@ def _sqrt(ctx: Runtime, pos: Pos, x: float) -> float:
     return f32(math.sqrt(x))
 
 
-@_reg("Pow", [P("Base", NUM), P("Exponent", NUM)], NUM)
+@reg("Pow", [P("Base", NUM), P("Exponent", NUM)], NUM)
 def _pow(ctx: Runtime, pos: Pos, b: float, e: float) -> float:
     """Pow(Base, Exponent): base raised to exponent; a negative base needs an integer
     exponent and 0 to a negative power is a division by zero."""
@@ -112,31 +60,31 @@ def _pow(ctx: Runtime, pos: Pos, b: float, e: float) -> float:
     return f32(math.pow(b, e))
 
 
-@_reg("Exp", [P("Exponent", NUM)], NUM, pure=True)
+@reg("Exp", [P("Exponent", NUM)], NUM, pure=True)
 def _exp(x: float) -> float:
     """Exp: e raised to x."""
     return f32(math.exp(x))
 
 
-@_reg("Sin", [P("Angle", NUM)], NUM, pure=True)
+@reg("Sin", [P("Angle", NUM)], NUM, pure=True)
 def _sin(a: float) -> float:
     """Sin(Angle): angle in degrees."""
     return f32(math.sin(a * _D2R))
 
 
-@_reg("Cos", [P("Angle", NUM)], NUM, pure=True)
+@reg("Cos", [P("Angle", NUM)], NUM, pure=True)
 def _cos(a: float) -> float:
     """Cos(Angle): angle in degrees."""
     return f32(math.cos(a * _D2R))
 
 
-@_reg("Tan", [P("Angle", NUM)], NUM, pure=True)
+@reg("Tan", [P("Angle", NUM)], NUM, pure=True)
 def _tan(a: float) -> float:
     """Tan(Angle): angle in degrees."""
     return f32(math.tan(a * _D2R))
 
 
-@_reg("ASin", [P("Value", NUM)], NUM)
+@reg("ASin", [P("Value", NUM)], NUM)
 def _asin(ctx: Runtime, pos: Pos, x: float) -> float:
     """ASin: arc sine in degrees, argument in [-1, 1]."""
     if not -1 <= x <= 1:
@@ -144,7 +92,7 @@ def _asin(ctx: Runtime, pos: Pos, x: float) -> float:
     return f32(math.asin(x) * _R2D)
 
 
-@_reg("ACos", [P("Value", NUM)], NUM)
+@reg("ACos", [P("Value", NUM)], NUM)
 def _acos(ctx: Runtime, pos: Pos, x: float) -> float:
     """ACos: arc cosine in degrees, argument in [-1, 1]."""
     if not -1 <= x <= 1:
@@ -152,13 +100,13 @@ def _acos(ctx: Runtime, pos: Pos, x: float) -> float:
     return f32(math.acos(x) * _R2D)
 
 
-@_reg("ATan", [P("Value", NUM)], NUM, pure=True)
+@reg("ATan", [P("Value", NUM)], NUM, pure=True)
 def _atan(x: float) -> float:
     """ATan: arc tangent in degrees, in [-90, 90]."""
     return f32(math.atan(x) * _R2D)
 
 
-@_reg("ATan2", [P("Y", NUM), P("X", NUM)], NUM, pure=True)
+@reg("ATan2", [P("Y", NUM), P("X", NUM)], NUM, pure=True)
 def _atan2(y: float, x: float) -> float:
     """ATan2(Y, X): arc tangent of Y/X in degrees, in [-180, 180] (note the argument order:
     Y first, as the RAPID reference has it)."""
@@ -173,7 +121,7 @@ def _dec(ctx: Runtime, pos: Pos, name: str, dec: Any) -> int:
     return int(dec)
 
 
-@_reg("Round", [P("Val", NUM), P("Dec", NUM, opt=True)], NUM)
+@reg("Round", [P("Val", NUM), P("Dec", NUM, opt=True)], NUM)
 def _round(ctx: Runtime, pos: Pos, x: float, dec: Any) -> float:
     """Round(Val [\\Dec]): rounded to Dec decimals (default 0), halves away from zero."""
     d = _dec(ctx, pos, "Round", dec)
@@ -181,7 +129,7 @@ def _round(ctx: Runtime, pos: Pos, x: float, dec: Any) -> float:
     return f32(round_half_away(x * s) / s)
 
 
-@_reg("Trunc", [P("Val", NUM), P("Dec", NUM, opt=True)], NUM)
+@reg("Trunc", [P("Val", NUM), P("Dec", NUM, opt=True)], NUM)
 def _trunc(ctx: Runtime, pos: Pos, x: float, dec: Any) -> float:
     """Trunc(Val [\\Dec]): truncated toward zero to Dec decimals (default 0)."""
     d = _dec(ctx, pos, "Trunc", dec)
@@ -190,13 +138,13 @@ def _trunc(ctx: Runtime, pos: Pos, x: float, dec: Any) -> float:
 
 
 # ---- strings -----------------------------------------------------------------------------------
-@_reg("StrLen", [P("Str", STRING)], NUM, pure=True)
+@reg("StrLen", [P("Str", STRING)], NUM, pure=True)
 def _strlen(s: str) -> float:
     """StrLen: number of characters."""
     return float(len(s))
 
 
-@_reg("StrPart", [P("Str", STRING), P("ChPos", NUM), P("Len", NUM)], STRING)
+@reg("StrPart", [P("Str", STRING), P("ChPos", NUM), P("Len", NUM)], STRING)
 def _strpart(ctx: Runtime, pos: Pos, s: str, ch: float, n: float) -> str:
     """StrPart(Str, ChPos, Len): Len characters from position ChPos (1 = first). A part
     outside the string is an error (the reference: "runtime error if ChPos + Len - 1 is
@@ -209,7 +157,7 @@ def _strpart(ctx: Runtime, pos: Pos, s: str, ch: float, n: float) -> str:
     return s[i : i + int(n)]
 
 
-@_reg("NumToStr", [P("Val", NUM), P("Dec", NUM), P("Exp", T.SWITCH, opt=True)], STRING)
+@reg("NumToStr", [P("Val", NUM), P("Dec", NUM), P("Exp", T.SWITCH, opt=True)], STRING)
 def _numtostr(ctx: Runtime, pos: Pos, x: float, dec: float, exp: Any) -> str:
     """NumToStr(Val, Dec [\\Exp]): Dec decimals, rounded; \\Exp gives exponent form."""
     if dec != math.floor(dec) or dec < 0 or dec > 15:
@@ -217,7 +165,7 @@ def _numtostr(ctx: Runtime, pos: Pos, x: float, dec: float, exp: Any) -> str:
     return num_to_str(x, int(dec), bool(exp))
 
 
-@_reg("DnumToStr", [P("Val", T.DNUM), P("Dec", NUM), P("Exp", T.SWITCH, opt=True)], STRING)
+@reg("DnumToStr", [P("Val", T.DNUM), P("Dec", NUM), P("Exp", T.SWITCH, opt=True)], STRING)
 def _dnumtostr(ctx: Runtime, pos: Pos, x: float, dec: float, exp: Any) -> str:
     """DnumToStr(Val, Dec [\\Exp]): as NumToStr for a dnum."""
     if dec != math.floor(dec) or dec < 0 or dec > 15:
@@ -225,13 +173,13 @@ def _dnumtostr(ctx: Runtime, pos: Pos, x: float, dec: float, exp: Any) -> str:
     return num_to_str(x, int(dec), bool(exp))
 
 
-@_reg("NumToDnum", [P("Value", NUM)], T.DNUM, pure=True)
+@reg("NumToDnum", [P("Value", NUM)], T.DNUM, pure=True)
 def _numtodnum(x: float) -> float:
     """NumToDnum: the same value as a dnum (exact)."""
     return x
 
 
-@_reg("DnumToNum", [P("Value", T.DNUM), P("Integer", T.SWITCH, opt=True)], NUM)
+@reg("DnumToNum", [P("Value", T.DNUM), P("Integer", T.SWITCH, opt=True)], NUM)
 def _dnumtonum(ctx: Runtime, pos: Pos, x: float, integer: Any) -> float:
     """DnumToNum(Value [\\Integer]): rounded to num; with \\Integer the value must be an
     integer that num holds exactly (|v| <= 8388608), else ERR_ARGVALERR."""
@@ -242,19 +190,19 @@ def _dnumtonum(ctx: Runtime, pos: Pos, x: float, integer: Any) -> float:
 
 
 # ---- vectors (pos) -----------------------------------------------------------------------------
-@_reg("VectMagn", [P("Vector", T.POS)], NUM, pure=True)
+@reg("VectMagn", [P("Vector", T.POS)], NUM, pure=True)
 def _vectmagn(v: list[float]) -> float:
     """VectMagn(Vector): the length of a pos vector (mm)."""
     return f32(math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
 
 
-@_reg("DotProd", [P("Vector1", T.POS), P("Vector2", T.POS)], NUM, pure=True)
+@reg("DotProd", [P("Vector1", T.POS), P("Vector2", T.POS)], NUM, pure=True)
 def _dotprod(a: list[float], b: list[float]) -> float:
     """DotProd(Vector1, Vector2): the scalar product of two pos vectors."""
     return f32(a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
 
 
-@_reg("Distance", [P("Point1", T.POS), P("Point2", T.POS)], NUM, pure=True)
+@reg("Distance", [P("Point1", T.POS), P("Point2", T.POS)], NUM, pure=True)
 def _distance(a: list[float], b: list[float]) -> float:
     """Distance(Point1, Point2): the distance between two points (mm)."""
     return f32(math.dist(a, b))
@@ -305,7 +253,7 @@ def _f32v(v: Any) -> list[float]:
     return [f32(x) for x in v]
 
 
-@_reg("OrientZYX", [P("ZAngle", NUM), P("YAngle", NUM), P("XAngle", NUM)], T.ORIENT,
+@reg("OrientZYX", [P("ZAngle", NUM), P("YAngle", NUM), P("XAngle", NUM)], T.ORIENT,
       pure=True)
 def _orientzyx(z: float, y: float, x: float) -> list[float]:
     """OrientZYX(ZAngle, YAngle, XAngle): rotation about z, then the new y, then the new x
@@ -323,7 +271,7 @@ def _matrix(q: Q) -> list[list[float]]:
     ]
 
 
-@_reg("EulerZYX", [P("X", T.SWITCH, opt=True, group=1), P("Y", T.SWITCH, opt=True, group=1),
+@reg("EulerZYX", [P("X", T.SWITCH, opt=True, group=1), P("Y", T.SWITCH, opt=True, group=1),
                    P("Z", T.SWITCH, opt=True, group=1), P("Rotation", T.ORIENT)], NUM)
 def _eulerzyx(ctx: Runtime, pos: Pos, sx: Any, sy: Any, sz: Any, rot: list[float]) -> float:
     """EulerZYX(\\X|\\Y|\\Z, Rotation): one Euler angle (deg) of the ZYX decomposition that
@@ -342,7 +290,7 @@ def _eulerzyx(ctx: Runtime, pos: Pos, sx: Any, sy: Any, sz: Any, rot: list[float
     return f32(a * _R2D)
 
 
-@_reg("NOrient", [P("Rotation", T.ORIENT)], T.ORIENT)
+@reg("NOrient", [P("Rotation", T.ORIENT)], T.ORIENT)
 def _norient(ctx: Runtime, pos: Pos, q: list[float]) -> list[float]:
     """NOrient: normalise an orient (the zero quaternion cannot be normalised)."""
     n = math.sqrt(sum(x * x for x in q))
@@ -356,7 +304,7 @@ def _pose(v: list[Any], pos: Pos, what: str) -> tuple[tuple[float, float, float]
     return (t[0], t[1], t[2]), _q(v[1], pos, what)
 
 
-@_reg("PoseMult", [P("Pose1", T.POSE), P("Pose2", T.POSE)], T.POSE)
+@reg("PoseMult", [P("Pose1", T.POSE), P("Pose2", T.POSE)], T.POSE)
 def _posemult(ctx: Runtime, pos: Pos, a: list[Any], b: list[Any]) -> list[Any]:
     """PoseMult(Pose1, Pose2) = Pose1 * Pose2 (frame composition)."""
     ta, qa = _pose(a, pos, "PoseMult")
@@ -365,7 +313,7 @@ def _posemult(ctx: Runtime, pos: Pos, a: list[Any], b: list[Any]) -> list[Any]:
     return [_f32v((ta[0] + r[0], ta[1] + r[1], ta[2] + r[2])), _f32v(qmul(qa, qb))]
 
 
-@_reg("PoseInv", [P("Pose", T.POSE)], T.POSE)
+@reg("PoseInv", [P("Pose", T.POSE)], T.POSE)
 def _poseinv(ctx: Runtime, pos: Pos, a: list[Any]) -> list[Any]:
     """PoseInv: the inverse frame transformation."""
     t, q = _pose(a, pos, "PoseInv")
@@ -374,7 +322,7 @@ def _poseinv(ctx: Runtime, pos: Pos, a: list[Any]) -> list[Any]:
     return [_f32v((-r[0], -r[1], -r[2])), _f32v(qi)]
 
 
-@_reg("PoseVect", [P("Pose", T.POSE), P("Pos", T.POS)], T.POS)
+@reg("PoseVect", [P("Pose", T.POSE), P("Pos", T.POS)], T.POS)
 def _posevect(ctx: Runtime, pos: Pos, a: list[Any], p: list[float]) -> list[float]:
     """PoseVect(Pose, Pos): the point Pos (given in the pose's frame) in the outer frame."""
     t, q = _pose(a, pos, "PoseVect")
@@ -382,7 +330,7 @@ def _posevect(ctx: Runtime, pos: Pos, a: list[Any], p: list[float]) -> list[floa
     return _f32v((t[0] + r[0], t[1] + r[1], t[2] + r[2]))
 
 
-@_reg("Offs", [P("Point", T.ROBTARGET), P("XOffset", NUM), P("YOffset", NUM),
+@reg("Offs", [P("Point", T.ROBTARGET), P("XOffset", NUM), P("YOffset", NUM),
                P("ZOffset", NUM)], T.ROBTARGET, pure=True)
 def _offs(p: list[Any], dx: float, dy: float, dz: float) -> list[Any]:
     """Offs(Point, X, Y, Z): the robtarget displaced in the work object frame (mm)."""
@@ -392,7 +340,7 @@ def _offs(p: list[Any], dx: float, dy: float, dz: float) -> list[Any]:
     return out
 
 
-@_reg("RelTool", [P("Point", T.ROBTARGET), P("Dx", NUM), P("Dy", NUM), P("Dz", NUM),
+@reg("RelTool", [P("Point", T.ROBTARGET), P("Dx", NUM), P("Dy", NUM), P("Dz", NUM),
                   P("Rx", NUM, opt=True), P("Ry", NUM, opt=True), P("Rz", NUM, opt=True)],
       T.ROBTARGET)
 def _reltool(ctx: Runtime, pos: Pos, p: list[Any], dx: float, dy: float, dz: float,
@@ -413,7 +361,7 @@ def _reltool(ctx: Runtime, pos: Pos, p: list[Any], dx: float, dy: float, dz: flo
 
 
 # ---- program flow and output -------------------------------------------------------------------
-@_reg("TPWrite", [P("String", STRING), P("Num", NUM, opt=True, group=1),
+@reg("TPWrite", [P("String", STRING), P("Num", NUM, opt=True, group=1),
                   P("Bool", BOOL, opt=True, group=1), P("Pos", T.POS, opt=True, group=1),
                   P("Orient", T.ORIENT, opt=True, group=1), P("Dnum", T.DNUM, opt=True,
                                                              group=1)])
@@ -438,7 +386,7 @@ def _tpwrite(ctx: Runtime, pos: Pos, s: str, num: Any, b: Any, p: Any, o: Any,
     ctx.write(s)
 
 
-@_reg("ErrWrite", [P("W", T.SWITCH, opt=True), P("I", T.SWITCH, opt=True),
+@reg("ErrWrite", [P("W", T.SWITCH, opt=True), P("I", T.SWITCH, opt=True),
                    P("Header", STRING), P("Reason", STRING), P("RL2", STRING, opt=True),
                    P("RL3", STRING, opt=True), P("RL4", STRING, opt=True)])
 def _errwrite(ctx: Runtime, pos: Pos, w: Any, i: Any, header: str, reason: str, rl2: Any,
@@ -450,21 +398,23 @@ def _errwrite(ctx: Runtime, pos: Pos, w: Any, i: Any, header: str, reason: str, 
     ctx.log_event(level, header, lines, pos)
 
 
-@_reg("WaitTime", [P("InPos", T.SWITCH, opt=True), P("Time", NUM)])
+@reg("WaitTime", [P("InPos", T.SWITCH, opt=True), P("Time", NUM)])
 def _waittime(ctx: Runtime, pos: Pos, inpos: Any, t: float) -> None:
     """WaitTime [\\InPos] Time: wait Time seconds (simulated clock); Time must be >= 0."""
     if t < 0:
         raise rt_error("ERR_ARGVALERR", "WaitTime: negative time", pos)
-    ctx.call_controller(pos, ctx.controller.wait_time, t, pos)
+    # Through the world: timer interrupts and scripted inputs due meanwhile are served at
+    # their time, not after the whole wait.
+    ctx.world.advance(t, pos, ctx.call_controller)
 
 
-@_reg("Stop", [P("NoRegain", T.SWITCH, opt=True), P("AllMoveTasks", T.SWITCH, opt=True)])
+@reg("Stop", [P("NoRegain", T.SWITCH, opt=True), P("AllMoveTasks", T.SWITCH, opt=True)])
 def _stop(ctx: Runtime, pos: Pos, a: Any, b: Any) -> None:
     """Stop: program execution stops here (the run ends normally)."""
     ctx.stop(pos)
 
 
-@_reg("BookErrNo", [P("ErrorName", T.ERRNUM, mode="VAR")])
+@reg("BookErrNo", [P("ErrorName", T.ERRNUM, mode="VAR")])
 def _bookerrno(ctx: Runtime, pos: Pos, ref: Any) -> None:
     """BookErrNo ErrorName: book a new error number for RAISE into the errnum variable."""
     c, k, _ = ref
@@ -472,28 +422,28 @@ def _bookerrno(ctx: Runtime, pos: Pos, ref: Any) -> None:
 
 
 # ---- Incr, Decr, Add, Clear (num or dnum) ------------------------------------------------------
-@_reg("Incr", [P("Name", ANYNUM, mode="INOUT")])
+@reg("Incr", [P("Name", ANYNUM, mode="INOUT")])
 def _incr(ctx: Runtime, pos: Pos, ref: Any) -> None:
     """Incr Name: add 1."""
     c, k, rnd = ref
     c[k] = rnd(c[k] + 1)
 
 
-@_reg("Decr", [P("Name", ANYNUM, mode="INOUT")])
+@reg("Decr", [P("Name", ANYNUM, mode="INOUT")])
 def _decr(ctx: Runtime, pos: Pos, ref: Any) -> None:
     """Decr Name: subtract 1."""
     c, k, rnd = ref
     c[k] = rnd(c[k] - 1)
 
 
-@_reg("Add", [P("Name", ANYNUM, mode="INOUT"), P("AddValue", ANYNUM)])
+@reg("Add", [P("Name", ANYNUM, mode="INOUT"), P("AddValue", ANYNUM)])
 def _add(ctx: Runtime, pos: Pos, ref: Any, v: float) -> None:
     """Add Name, AddValue: add a (possibly negative) value."""
     c, k, rnd = ref
     c[k] = rnd(c[k] + v)
 
 
-@_reg("Clear", [P("Name", ANYNUM, mode="INOUT")])
+@reg("Clear", [P("Name", ANYNUM, mode="INOUT")])
 def _clear(ctx: Runtime, pos: Pos, ref: Any) -> None:
     """Clear Name: set to 0."""
     c, k, _ = ref
@@ -604,7 +554,7 @@ def _motion_tool_wobj(ctx: Runtime, tool: Any, wobj: Any) -> tuple[C.ToolData, C
     return tw, ww
 
 
-@_reg("MoveL", [P("Conc", T.SWITCH, opt=True), P("ToPoint", T.ROBTARGET), *_MOVE_OPTS,
+@reg("MoveL", [P("Conc", T.SWITCH, opt=True), P("ToPoint", T.ROBTARGET), *_MOVE_OPTS,
                 P("Speed", T.SPEEDDATA), *_speed_opts(), P("Zone", T.ZONEDATA), *_zone_opts(),
                 P("Tool", T.TOOLDATA, mode="PERS"), P("WObj", T.WOBJDATA, mode="PERS", opt=True),
                 P("Corr", T.SWITCH, opt=True)])
@@ -618,7 +568,7 @@ def _movel(ctx: Runtime, pos: Pos, conc: Any, to: Any, id_: Any, speed: Any, v: 
                         _zone(ctx, zone, z), tw, ww, time=_time(t), pos=pos)
 
 
-@_reg("MoveJ", [P("Conc", T.SWITCH, opt=True), P("ToPoint", T.ROBTARGET), *_MOVE_OPTS,
+@reg("MoveJ", [P("Conc", T.SWITCH, opt=True), P("ToPoint", T.ROBTARGET), *_MOVE_OPTS,
                 P("Speed", T.SPEEDDATA), *_speed_opts(), P("Zone", T.ZONEDATA), *_zone_opts(),
                 P("Tool", T.TOOLDATA, mode="PERS"), P("WObj", T.WOBJDATA, mode="PERS", opt=True)])
 def _movej(ctx: Runtime, pos: Pos, conc: Any, to: Any, id_: Any, speed: Any, v: Any, t: Any,
@@ -631,7 +581,7 @@ def _movej(ctx: Runtime, pos: Pos, conc: Any, to: Any, id_: Any, speed: Any, v: 
                         _zone(ctx, zone, z), tw, ww, time=_time(t), pos=pos)
 
 
-@_reg("MoveC", [P("Conc", T.SWITCH, opt=True), P("CirPoint", T.ROBTARGET),
+@reg("MoveC", [P("Conc", T.SWITCH, opt=True), P("CirPoint", T.ROBTARGET),
                 P("ToPoint", T.ROBTARGET), *_MOVE_OPTS, P("Speed", T.SPEEDDATA), *_speed_opts(),
                 P("Zone", T.ZONEDATA), *_zone_opts(), P("Tool", T.TOOLDATA, mode="PERS"),
                 P("WObj", T.WOBJDATA, mode="PERS", opt=True), P("Corr", T.SWITCH, opt=True)])
@@ -646,7 +596,7 @@ def _movec(ctx: Runtime, pos: Pos, conc: Any, cir: Any, to: Any, id_: Any, speed
                         _speed(ctx, speed, v), _zone(ctx, zone, z), tw, ww, time=_time(t), pos=pos)
 
 
-@_reg("MoveAbsJ", [P("Conc", T.SWITCH, opt=True), P("ToJointPos", T.JOINTTARGET),
+@reg("MoveAbsJ", [P("Conc", T.SWITCH, opt=True), P("ToJointPos", T.JOINTTARGET),
                    P("NoEOffs", T.SWITCH, opt=True), *_MOVE_OPTS, P("Speed", T.SPEEDDATA),
                    *_speed_opts(), P("Zone", T.ZONEDATA), *_zone_opts(),
                    P("Tool", T.TOOLDATA, mode="PERS"),
@@ -660,7 +610,7 @@ def _moveabsj(ctx: Runtime, pos: Pos, conc: Any, to: Any, noeoffs: Any, id_: Any
                         _speed(ctx, speed, v), _zone(ctx, zone, z), tw, ww, time=_time(t), pos=pos)
 
 
-@_reg("ConfJ", [P("On", T.SWITCH, opt=True, group=1), P("Off", T.SWITCH, opt=True, group=1)])
+@reg("ConfJ", [P("On", T.SWITCH, opt=True, group=1), P("Off", T.SWITCH, opt=True, group=1)])
 def _confj(ctx: Runtime, pos: Pos, on: Any, off: Any) -> None:
     """ConfJ \\On|\\Off: configuration supervision for joint moves."""
     if (on is ABSENT) == (off is ABSENT):
@@ -668,7 +618,7 @@ def _confj(ctx: Runtime, pos: Pos, on: Any, off: Any) -> None:
     ctx.call_controller(pos, ctx.controller.conf_j, on is not ABSENT, pos)
 
 
-@_reg("ConfL", [P("On", T.SWITCH, opt=True, group=1), P("Off", T.SWITCH, opt=True, group=1)])
+@reg("ConfL", [P("On", T.SWITCH, opt=True, group=1), P("Off", T.SWITCH, opt=True, group=1)])
 def _confl(ctx: Runtime, pos: Pos, on: Any, off: Any) -> None:
     """ConfL \\On|\\Off: configuration supervision for linear and circular moves."""
     if (on is ABSENT) == (off is ABSENT):
@@ -676,7 +626,7 @@ def _confl(ctx: Runtime, pos: Pos, on: Any, off: Any) -> None:
     ctx.call_controller(pos, ctx.controller.conf_l, on is not ABSENT, pos)
 
 
-@_reg("SingArea", [P("Wrist", T.SWITCH, opt=True, group=1),
+@reg("SingArea", [P("Wrist", T.SWITCH, opt=True, group=1),
                    P("LockAxis4", T.SWITCH, opt=True, group=1),
                    P("Off", T.SWITCH, opt=True, group=1)])
 def _singarea(ctx: Runtime, pos: Pos, wrist: Any, lock: Any, off: Any) -> None:
@@ -688,7 +638,7 @@ def _singarea(ctx: Runtime, pos: Pos, wrist: Any, lock: Any, off: Any) -> None:
     ctx.call_controller(pos, ctx.controller.sing_area, modes[0], pos)
 
 
-@_reg("CRobT", [P("TaskRef", T.RType("taskid", "record"), opt=True),
+@reg("CRobT", [P("TaskRef", T.RType("taskid", "record"), opt=True),
                 P("TaskName", STRING, opt=True), P("Tool", T.TOOLDATA, mode="PERS", opt=True),
                 P("WObj", T.WOBJDATA, mode="PERS", opt=True)], T.ROBTARGET)
 def _crobt(ctx: Runtime, pos: Pos, tr: Any, tn: Any, tool: Any, wobj: Any) -> list[Any]:
@@ -703,14 +653,14 @@ def _crobt(ctx: Runtime, pos: Pos, tr: Any, tn: Any, tool: Any, wobj: Any) -> li
     return robtarget_value(r)
 
 
-@_reg("CJointT", [P("TaskRef", T.RType("taskid", "record"), opt=True),
+@reg("CJointT", [P("TaskRef", T.RType("taskid", "record"), opt=True),
                   P("TaskName", STRING, opt=True)], T.JOINTTARGET)
 def _cjointt(ctx: Runtime, pos: Pos, tr: Any, tn: Any) -> list[Any]:
     """CJointT(): the current joint angles (deg)."""
     return jointtarget_value(ctx.call_controller(pos, ctx.controller.c_joint_t, pos))
 
 
-@_reg("CalcRobT", [P("Joint_target", T.JOINTTARGET), P("Tool", T.TOOLDATA, mode="PERS"),
+@reg("CalcRobT", [P("Joint_target", T.JOINTTARGET), P("Tool", T.TOOLDATA, mode="PERS"),
                    P("WObj", T.WOBJDATA, mode="PERS", opt=True)], T.ROBTARGET)
 def _calcrobt(ctx: Runtime, pos: Pos, j: Any, tool: Any, wobj: Any) -> list[Any]:
     """CalcRobT(Joint_target, Tool [\\WObj]): forward kinematics by the controller."""
@@ -719,7 +669,7 @@ def _calcrobt(ctx: Runtime, pos: Pos, j: Any, tool: Any, wobj: Any) -> list[Any]
     return robtarget_value(r)
 
 
-@_reg("CalcJointT", [P("UseCurWObjPos", T.SWITCH, opt=True), P("Rob_target", T.ROBTARGET),
+@reg("CalcJointT", [P("UseCurWObjPos", T.SWITCH, opt=True), P("Rob_target", T.ROBTARGET),
                      P("Tool", T.TOOLDATA, mode="PERS"),
                      P("WObj", T.WOBJDATA, mode="PERS", opt=True)], T.JOINTTARGET)
 def _calcjointt(ctx: Runtime, pos: Pos, cur: Any, r: Any, tool: Any, wobj: Any) -> list[Any]:
@@ -730,4 +680,85 @@ def _calcjointt(ctx: Runtime, pos: Pos, cur: Any, r: Any, tool: Any, wobj: Any) 
     return jointtarget_value(j)
 
 
-__all__ = ["ABSENT", "BUILTINS", "BParam", "Builtin", "ControllerError"]
+# ---- motion with triggers and I/O (RAPID reference, TriggL, TriggJ, TriggC, MoveLDO) ------------
+def _trigg_move(ctx: Runtime, pos: Pos, kind: str, what: str, cir: Any, to: Any, speed: Any,
+                t: Any, zone: Any, tool: Any, wobj: Any, triggers: tuple[C.Trigger, ...]) -> None:
+    _check_point(to, pos, what)
+    if cir is not None:
+        _check_point(cir, pos, what)
+    tw, ww = _motion_tool_wobj(ctx, tool, wobj)
+    times = ctx.call_controller(
+        pos, ctx.controller.trigg_move, kind, robtarget_obj(to), _speed(ctx, speed, ABSENT),
+        _zone(ctx, zone, ABSENT), tw, ww,
+        cir_point=robtarget_obj(cir) if cir is not None else None, time=_time(t),
+        triggers=triggers, pos=pos)
+    apply_triggers(ctx, pos, triggers, times)
+
+
+@simulate("TriggL")
+def _triggl(ctx: Runtime, pos: Pos, conc: Any, to: Any, id_: Any, speed: Any, t: Any,
+            *rest: Any) -> None:
+    r"""TriggL [\Conc] ToPoint [\ID] Speed [\T] Trigg1 [\T2] .. [\T8] Zone [\Inpos] Tool
+    [\WObj] [\Corr]: MoveL with up to 8 triggers; the controller reports when each fires
+    and the outputs change at those times (s)."""
+    trigs, (zone, _inpos, tool, wobj, _corr) = rest[:8], rest[8:]
+    _trigg_move(ctx, pos, "L", "TriggL", None, to, speed, t, zone, tool, wobj,
+                trigger_list(list(trigs), pos))
+
+
+@simulate("TriggJ")
+def _triggj(ctx: Runtime, pos: Pos, conc: Any, to: Any, id_: Any, speed: Any, t: Any,
+            *rest: Any) -> None:
+    r"""TriggJ [\Conc] ToPoint [\ID] Speed [\T] Trigg1 [\T2] .. [\T8] Zone [\Inpos] Tool
+    [\WObj]: MoveJ with up to 8 triggers."""
+    trigs, (zone, _inpos, tool, wobj) = rest[:8], rest[8:]
+    _trigg_move(ctx, pos, "J", "TriggJ", None, to, speed, t, zone, tool, wobj,
+                trigger_list(list(trigs), pos))
+
+
+@simulate("TriggC")
+def _triggc(ctx: Runtime, pos: Pos, conc: Any, cir: Any, to: Any, id_: Any, speed: Any, t: Any,
+            *rest: Any) -> None:
+    r"""TriggC [\Conc] CirPoint ToPoint [\ID] Speed [\T] Trigg1 [\T2] .. [\T8] Zone
+    [\Inpos] Tool [\WObj] [\Corr]: MoveC with up to 8 triggers."""
+    trigs, (zone, _inpos, tool, wobj, _corr) = rest[:8], rest[8:]
+    _trigg_move(ctx, pos, "C", "TriggC", cir, to, speed, t, zone, tool, wobj,
+                trigger_list(list(trigs), pos))
+
+
+def _move_do(ctx: Runtime, pos: Pos, kind: str, what: str, cir: Any, to: Any, speed: Any,
+             t: Any, zone: Any, tool: Any, wobj: Any, sig: str, value: float) -> None:
+    if value not in (0.0, 1.0):
+        raise rt_error("ERR_ARGVALERR", f"{what}: a digital value is 0 or 1", pos)
+    name = ctx.world.signal(sig, pos).name
+    # RAPID reference, MoveLDO: the output is set at the stop point, or in the middle of the
+    # corner path of a fly-by point; here at the end of the programmed segment (distance 0).
+    trig = C.Trigger(0.0, action="DO", signal=name, value=float(value), instruction=what)
+    _trigg_move(ctx, pos, kind, what, cir, to, speed, t, zone, tool, wobj, (trig,))
+
+
+@simulate("MoveLDO")
+def _moveldo(ctx: Runtime, pos: Pos, to: Any, speed: Any, t: Any, zone: Any, tool: Any,
+             wobj: Any, sig: str, value: float) -> None:
+    r"""MoveLDO ToPoint, Speed [\T], Zone, Tool [\WObj], Signal, Value."""
+    _move_do(ctx, pos, "L", "MoveLDO", None, to, speed, t, zone, tool, wobj, sig, value)
+
+
+@simulate("MoveJDO")
+def _movejdo(ctx: Runtime, pos: Pos, to: Any, speed: Any, t: Any, zone: Any, tool: Any,
+             wobj: Any, sig: str, value: float) -> None:
+    r"""MoveJDO ToPoint, Speed [\T], Zone, Tool [\WObj], Signal, Value."""
+    _move_do(ctx, pos, "J", "MoveJDO", None, to, speed, t, zone, tool, wobj, sig, value)
+
+
+@simulate("MoveCDO")
+def _movecdo(ctx: Runtime, pos: Pos, cir: Any, to: Any, speed: Any, t: Any, zone: Any,
+             tool: Any, wobj: Any, sig: str, value: float) -> None:
+    r"""MoveCDO CirPoint, ToPoint, Speed [\T], Zone, Tool [\WObj], Signal, Value."""
+    _move_do(ctx, pos, "C", "MoveCDO", cir, to, speed, t, zone, tool, wobj, sig, value)
+
+
+# Every other RobotWare built-in of the catalogue becomes a "not simulated" stop.
+fill_not_simulated()
+
+__all__ = ["ABSENT", "BUILTINS", "BParam", "Builtin", "ControllerError", "P", "rt_error"]

@@ -37,6 +37,7 @@ __all__ = [
     "RobTarget",
     "SpeedData",
     "ToolData",
+    "Trigger",
     "WObjData",
     "ZoneData",
 ]
@@ -142,6 +143,55 @@ class ZoneData:
     name: str = ""
 
 
+@dataclass(frozen=True)
+class Trigger:
+    r"""One trigger of a ``TriggL``/``TriggJ``/``TriggC`` (a ``triggdata`` value).
+
+    Where: ``distance`` mm along the path before the end point, or from the start point with
+    ``start``; with ``time`` it is seconds before the end point. When, relative to that point:
+    ``lag`` s earlier (``TriggEquip``'s EquipLag; negative is later), ``delay`` s later
+    (``TriggIO``'s ``\DODelay``). What: ``action`` ``"DO"``, ``"AO"``, ``"GO"`` (set
+    ``signal`` to ``value``) or ``"INT"`` (order interrupt number ``interrupt``,
+    ``TriggInt``). ``instruction`` is the one that defined it (``TriggIO`` ...)."""
+
+    distance: float
+    start: bool = False
+    time: bool = False
+    lag: float = 0.0
+    delay: float = 0.0
+    action: str = "DO"
+    signal: str = ""
+    value: float = 0.0
+    interrupt: int = 0
+    instruction: str = "TriggIO"
+
+
+def fire_time(trigger: Trigger, times: list[float], s: list[float]) -> float:
+    """When ``trigger`` fires (s) on a motion sampled at ``times`` (s, ascending, the first the
+    motion's start) with the path length ``s`` (mm, cumulative from the start) at each.
+
+    A two-sample profile is taken as constant speed (linear interpolation); a sampled one
+    fires at the first sample that reaches the point, i.e. at an interpolation step. A point
+    beyond either end of the path is clamped onto it."""
+    t0, t1 = times[0], times[-1]
+    length = s[-1]
+    if trigger.time:
+        t = max(t0, t1 - trigger.distance)
+    else:
+        target = trigger.distance if trigger.start else length - trigger.distance
+        target = min(max(target, 0.0), length)
+        if len(times) == 2:
+            t = t0 if length <= 0 else t0 + (t1 - t0) * target / length
+        else:
+            t = t1
+            for ti, si in zip(times, s, strict=True):
+                # 1e-9 mm: a point exactly on a sample is reached at that sample
+                if si >= target - 1e-9:
+                    t = ti
+                    break
+    return t - trigger.lag + trigger.delay
+
+
 class Controller(ABC):
     """What the interpreter calls for motion and robot state. Subclass it.
 
@@ -152,6 +202,40 @@ class Controller(ABC):
 
     def __init__(self) -> None:
         self.now = 0.0  # simulated clock, s
+        #: Output signal changes as ``(time s, name, value)``, in the order reported.
+        self.signal_log: list[tuple[float, str, float]] = []
+        #: TCP path length (mm) of the last motion; :meth:`motion_profile` uses it.
+        self.last_length_mm = 0.0
+
+    # --- I/O and triggers -------------------------------------------------------------------
+    def signal_changed(self, name: str, value: float, t: float) -> None:
+        """An output signal changed to ``value`` at time ``t`` (s) (the interpreter owns the
+        signals and reports every output change here, so that a log can show it)."""
+        self.signal_log.append((t, name, value))
+
+    def motion_profile(self, t0: float) -> tuple[list[float], list[float]]:
+        """The motion that started at ``t0`` (s) and ended now: sample times (s) and the TCP
+        path length (mm) reached at each, starting ``(t0, 0)``. This default assumes constant
+        speed over :attr:`last_length_mm`; a controller with an interpolator returns its steps."""
+        return [t0, self.now], [0.0, self.last_length_mm]
+
+    def trigg_move(
+        self, kind: str, to_point: RobTarget, speed: SpeedData, zone: ZoneData,
+        tool: ToolData, wobj: WObjData, *, cir_point: RobTarget | None = None,
+        time: float | None, triggers: tuple[Trigger, ...], pos: Pos,
+    ) -> list[float]:
+        """``TriggL`` / ``TriggJ`` / ``TriggC`` (``kind`` ``"L"``, ``"J"``, ``"C"``): the move,
+        and the time (s) at which each trigger fires, in order (see :func:`fire_time`)."""
+        t0 = self.now
+        if kind == "L":
+            self.move_l(to_point, speed, zone, tool, wobj, time=time, pos=pos)
+        elif kind == "J":
+            self.move_j(to_point, speed, zone, tool, wobj, time=time, pos=pos)
+        else:
+            assert cir_point is not None
+            self.move_c(cir_point, to_point, speed, zone, tool, wobj, time=time, pos=pos)
+        times, s = self.motion_profile(t0)
+        return [fire_time(tr, times, s) for tr in triggers]
 
     # --- clock -------------------------------------------------------------------------------
     def wait_time(self, seconds: float, pos: Pos) -> None:
@@ -257,10 +341,11 @@ class RecordingController(Controller):
         self._ik = ik
 
     def _advance(self, to: Vec3, speed: SpeedData, time: float | None) -> None:
+        d = math.dist(self.target.trans, to)
+        self.last_length_mm = d
         if time is not None:
             self.now += time
             return
-        d = math.dist(self.target.trans, to)
         if speed.v_tcp > 0:
             self.now += d / speed.v_tcp
 

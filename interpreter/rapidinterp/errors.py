@@ -117,3 +117,8 @@ class ControllerError(Exception):
         super().__init__(message)
         self.errname = errname
         self.message = message
+
+
+class NotSimulated(RapidError):  # noqa: N818 - named for what happened
+    """The program reached a RobotWare built-in that ``check`` knows but ``run`` does not
+    simulate (files, sockets, EGM, ...). Not catchable by RAPID code."""

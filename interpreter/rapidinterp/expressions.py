@@ -38,6 +38,7 @@ from .runtime import (
     numeric,
     rt_error,
 )
+from .signals import SIGNAL_TYPE_KIND, SignalSpec
 from .values import NUM_MAX, f32, fmt_num, fmt_value
 
 _pk = struct.Struct("<f")
@@ -55,6 +56,8 @@ class CompilerBase(ABC):
     predef: dict[str, Symbol]
     errno_sym: Symbol
     _ctx_holder: list[Any]
+    signal_decls: dict[str, SignalSpec]
+    implicit_signals: bool
 
     @abstractmethod
     def compile_call(self, ctx: RoutineCtx, name: str, args: list[n.Arg], pos: Pos,
@@ -197,6 +200,27 @@ class ExprCompiler(CompilerBase):
             raise RapidSemanticError(f"unknown data '{name}'", pos)
         return sym
 
+    # -- signals ----------------------------------------------------------------------------
+    def _declare_signal(self, name: str, t: T.RType, pos: Pos | None) -> None:
+        """Record a signal the program declares or uses (its kind from the signal type)."""
+        key = name.upper()
+        if key not in self.signal_decls:
+            self.signal_decls[key] = SignalSpec(name, SIGNAL_TYPE_KIND[t.base.upper], 0.0, pos)
+
+    def implicit_signal(self, ctx: RoutineCtx, e: n.Expr, t: T.RType) -> None:
+        """Without a signal file, an undeclared name where a signal of type ``t`` is expected
+        is a signal of the I/O configuration: declare it as predefined data."""
+        if not (self.implicit_signals and isinstance(e, n.NameRef)):
+            return
+        key = e.name.upper()
+        if (ctx.locals.get(key) or ctx.scope.data.get(key) or self.global_data.get(key)
+                or self.predef.get(key)):
+            return
+        slot = len(self.G)
+        self.G.append(e.name)
+        self.predef[key] = Symbol(e.name, t, "CONST", "G", slot, None)
+        self._declare_signal(e.name, t, e.pos)
+
     # -- expressions ------------------------------------------------------------------------
     def compile_expr(self, ctx: RoutineCtx, e: n.Expr, want: T.AnyType | None,
                      for_place: bool = False) -> tuple[Fn, T.AnyType, bool]:
@@ -225,6 +249,14 @@ class ExprCompiler(CompilerBase):
 
     def _ex_NameRef(self, ctx: RoutineCtx, e: n.NameRef, want: T.AnyType | None) -> Any:
         sym = self.lookup_data(ctx, e.name, e.pos)
+        st = sym.type
+        if isinstance(st, T.RType) and st.kind == "signal" and not (
+                isinstance(want, T.RType) and want.kind in ("signal", "anytype")):
+            # A signal used as a value reads it (IF diReady = 1, WaitUntil doGun = 0).
+            ident, _, _ = self._ex_NameRef(ctx, e, st)
+            holder = self._ctx_holder
+            pos = e.pos
+            return (lambda F: holder[0].world.read(ident(F), pos)), T.NUM, True
         s = sym.slot
         if sym.where == "G":
             G = self.G

@@ -9,12 +9,14 @@ compiles every routine once; :meth:`Program.start` prepares a :class:`~.runtime.
 
 from __future__ import annotations
 
+import datetime as _dt
 import gc
 from collections.abc import Callable, Sequence
 from typing import Any
 
 from . import nodes as n
 from . import rtypes as T  # noqa: N812
+from .catalogue import CATALOGUE_DATA
 from .controller import Controller, RecordingController
 from .errors import Pos, RapidError, RapidSemanticError
 from .rules import require_assignable, require_numeric
@@ -32,8 +34,10 @@ from .runtime import (
     is_int,
     num_error,
 )
+from .signals import KIND_TYPE_NAME, InputEvent, InputRule, SignalSpec
 from .statements import StmtCompiler
 from .values import ERROR_NUMBERS, predefined_data
+from .world import DEFAULT_START, Answer, World
 
 
 # ---- the program ---------------------------------------------------------------------------------
@@ -41,11 +45,20 @@ class Program(StmtCompiler):
     """Loaded, checked and compiled modules, ready to run (see :mod:`rapidinterp.api`)."""
 
     def __init__(self, modules: Sequence[n.Module], step_budget: int = DEFAULT_STEP_BUDGET,
-                 all_errors: bool = False) -> None:
+                 all_errors: bool = False, signals: Sequence[SignalSpec] | None = None) -> None:
         """Declare, check and compile ``modules``; the first error is raised. With
         ``all_errors`` (for a linter) every routine is compiled and the first error of each
-        is collected in :attr:`errors` instead; such a program must not be run."""
+        is collected in :attr:`errors` instead; such a program must not be run.
+
+        ``signals`` are the I/O configuration's signals (predefined data of their signal type).
+        Without it, a name that the program passes where a signal is expected and that is not
+        declared is taken as a signal of the I/O configuration (a digital output for
+        ``SetDO``, ...), initially 0: the way a controller's EIO configuration provides them.
+        With it, such a name is an unknown-data error."""
         self.modules = list(modules)
+        self.implicit_signals = signals is None
+        self._file_signals = list(signals or ())
+        self.signal_decls: dict[str, SignalSpec] = {}
         self.all_errors = all_errors
         self.errors: list[RapidError] = []
         self.step_budget = step_budget
@@ -84,9 +97,24 @@ class Program(StmtCompiler):
             self.predef[name.upper()] = self._add_global(name, t, "CONST", value, None)
         for name, num in ERROR_NUMBERS.items():
             self.predef[name] = self._add_global(name, T.ERRNUM, "CONST", float(num), None)
+        for name, (t, value) in CATALOGUE_DATA.items():
+            self.predef[name.upper()] = self._add_global(name, t, "CONST", value, None)
+        for spec in self._file_signals:
+            t = T.BUILTIN_TYPES[KIND_TYPE_NAME[spec.kind].upper()]
+            self.predef[spec.name.upper()] = self._add_global(spec.name, t, "CONST", spec.name,
+                                                              spec.pos)
+            self.signal_decls[spec.name.upper()] = spec
         self.errno_sym = self._add_global("ERRNO", T.ERRNUM, "ERRNO", 0.0, None)
         self.predef["ERRNO"] = self.errno_sym
         self._predef_values = {k: self.G[s.slot] for k, s in self.predef.items()}
+
+    def _default(self, name: str, t: T.AnyType) -> Any:
+        """The value of data without an initial value; a signal datum names its signal (the
+        simulation's stand-in for the I/O configuration connecting it)."""
+        if isinstance(t, T.RType) and t.kind == "signal":
+            self._declare_signal(name, t, None)
+            return name
+        return T.default_value(t)
 
     def predef_value(self, name: str) -> Any:
         """The (pristine) value of a predefined constant such as ``wobj0``."""
@@ -236,7 +264,7 @@ class Program(StmtCompiler):
             raise RapidSemanticError(f"data '{d.name}' is declared twice{where}", d.name_pos)
         if t.kind == "switch" if isinstance(t, T.RType) else False:
             raise RapidSemanticError("switch is only for parameters", d.type_pos)
-        sym = self._add_global(d.name, t, d.storage, T.default_value(t), d.name_pos)
+        sym = self._add_global(d.name, t, d.storage, self._default(d.name, t), d.name_pos)
         sc.data[key] = sym
         if d.scope != "LOCAL":
             self.global_data[key] = sym
@@ -329,7 +357,7 @@ class Program(StmtCompiler):
             sc = self.scopes[m.name.upper()]
             for d in m.data:
                 sym = sc.data[d.name.upper()]
-                self.G[sym.slot] = T.default_value(sym.type)
+                self.G[sym.slot] = self._default(sym.name, sym.type)
         for slot, fn, pos in self.inits:
             self.G[slot] = self._guard_eval(fn, pos)
 
@@ -363,13 +391,31 @@ class Program(StmtCompiler):
 
     def start(self, controller: Controller | None = None,
               output: Callable[[str], None] | None = None,
-              step_budget: int | None = None) -> Runtime:
-        """Prepare a run: a fresh Runtime, globals initialised, the budget reset."""
-        rt = Runtime(self, controller or RecordingController(), output,
-                     step_budget or self.step_budget)
+              step_budget: int | None = None,
+              inputs: tuple[list[InputEvent], list[InputRule]] | None = None,
+              answers: list[Answer] | None = None,
+              start_time: _dt.datetime | None = None) -> Runtime:
+        """Prepare a run: a fresh Runtime, globals initialised, the budget reset. ``inputs``
+        (scripted input changes), ``answers`` (pendant answers) and ``start_time`` (the
+        controller's date and time at the start) go to the run's :class:`~.world.World`."""
+        controller = controller or RecordingController()
+        world = World(controller, list(self.signal_decls.values()), inputs, answers,
+                      start_time or DEFAULT_START)
+        rt = Runtime(self, controller, output, step_budget or self.step_budget, world)
         self.runtime = rt
         self._ctx_holder[:] = [rt]
         self.budget[0] = rt.step_budget
         self.booked.clear()
         self.reset()
+        world.install_inputs()
         return rt
+
+    def run_trap(self, intno: int, trap: RoutineInfo) -> None:
+        """Run TRAP ``trap`` for interrupt ``intno``; INTNO holds the number meanwhile."""
+        slot = self.predef["INTNO"].slot
+        saved = self.G[slot]
+        self.G[slot] = float(intno)
+        try:
+            self.invoke(trap, [])
+        finally:
+            self.G[slot] = saved

@@ -244,6 +244,8 @@ class RoutineCompiler(ExprCompiler):
             raise RapidSemanticError(f"\\{pname} of '{rname}' needs a value (\\{pname}:=...)",
                                      a.pos)
         what = f"argument '{pname}' of '{rname}'"
+        if isinstance(ptype, T.RType) and ptype.kind == "signal":
+            self.implicit_signal(ctx, a.value, ptype)
         if mode in ("VAR", "INOUT") or (mode == "PERS" and not byref_tuple3):
             if not is_place(a.value):
                 raise RapidSemanticError(
@@ -266,8 +268,8 @@ class RoutineCompiler(ExprCompiler):
                 raise RapidSemanticError(f"{what} must be PERS data, not an expression",
                                          start_pos(a.value))
             self._check_pers(ctx, a.value, what)
-        want = ptype if not (isinstance(ptype, T.RType) and ptype.kind in ("anynum", "anytype")) \
-            else None
+        # anytype is passed as the wanted type: a signal then stays a signal (ValidIO, AliasIO).
+        want = ptype if not (isinstance(ptype, T.RType) and ptype.kind == "anynum") else None
         fn, t, fresh = self.compile_expr(ctx, a.value, want)
         self._check_param_type(what, ptype, t, start_pos(a.value), exact=False)
         if isinstance(ptype, T.RType) and ptype.kind in ("anynum", "anytype"):
@@ -398,7 +400,20 @@ class RoutineCompiler(ExprCompiler):
                 # Built-ins read PERS arguments (tool, wobj) by value; the check is static.
                 binders.append(self._pers_value(ctx, b.name, p, a))
                 continue
-            binders.append(self._arg_binder(ctx, b.name, p.name, p.type, p.mode, a, True))
+            ptype: T.AnyType = T.ArrayType(p.type, (None,) * p.ndims) if p.ndims else p.type
+            if p.name.upper() in b.lazy and a.value is not None:
+                binders.append(self._lazy_arg(ctx, b.name, p, a.value))
+                continue
+            binder = self._arg_binder(ctx, b.name, p.name, ptype, p.mode, a, True)
+            if p.type.kind == "anytype" and p.mode in ("VAR", "INOUT") and a.value is not None:
+                # The built-in learns the data's type too (StrToVal reads a literal of it).
+                _, _, at, _ = self.compile_place(ctx, a.value)
+                bb = binder
+
+                def binder(F: list[Any], bb: Fn = bb, at: T.AnyType = at) -> Any:
+                    r = bb(F)
+                    return r if r is ABSENT else (*r, at)
+            binders.append(binder)
             if rtype is not None and rtype.kind == "anynum" and a.value is not None:
                 _, at, _ = self.compile_expr(ctx, a.value, None)
                 rtype = at if isinstance(at, T.RType) else T.NUM
@@ -431,6 +446,17 @@ class RoutineCompiler(ExprCompiler):
             b0 = binders[0]
             return (lambda F: impl(holder[0], pos, b0(F))), rtype
         return (lambda F: impl(holder[0], pos, *[x(F) for x in binders])), rtype
+
+    def _lazy_arg(self, ctx: RoutineCtx, rname: str, p: B.BParam, e: n.Expr) -> Fn:
+        """An argument evaluated by the built-in, as often as it needs (WaitUntil's
+        condition): the binder yields a closure of no arguments."""
+        fn, t, _ = self.compile_expr(ctx, e, p.type)
+        self._check_param_type(f"argument '{p.name}' of '{rname}'", p.type, t, start_pos(e),
+                               exact=False)
+
+        def bind(F: list[Any]) -> Callable[[], Any]:
+            return lambda: fn(F)
+        return bind
 
     def _pers_value(self, ctx: RoutineCtx, rname: str, p: B.BParam, a: n.Arg) -> Fn:
         if a.cond is not None:

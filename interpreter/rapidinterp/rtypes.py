@@ -23,9 +23,12 @@ from typing import Any
 
 
 class RType:
-    """A RAPID data type. ``kind`` is ``num``, ``dnum``, ``bool``, ``string``, ``record`` or
-    ``switch``. Aliases share ``kind`` and ``fields`` with their base, and ``base`` points to
-    the underlying type so that compatibility compares bases."""
+    """A RAPID data type. ``kind`` is ``num``, ``dnum``, ``bool``, ``string``, ``record``,
+    ``switch``, or one of the RobotWare object kinds of :mod:`rapidinterp.catalogue`:
+    ``signal`` (the value is the signal's name), ``clock`` (``[seconds, start or None]``) and
+    ``opaque`` (a Python object owned by the built-ins, None until set). Aliases share
+    ``kind`` and ``fields`` with their base, and ``base`` points to the underlying type so that
+    compatibility compares bases."""
 
     __slots__ = ("base", "copy", "field_index", "fields", "kind", "name", "upper")
 
@@ -40,6 +43,8 @@ class RType:
         self.copy: Callable[[Any], Any] | None = None
         if kind == "record":
             self.copy = _record_copier(self)
+        elif kind == "clock":
+            self.copy = list.copy
 
     @property
     def is_record(self) -> bool:
@@ -139,6 +144,11 @@ TOOLDATA = RType("tooldata", "record", [("robhold", BOOL), ("tframe", POSE), ("t
 WOBJDATA = RType("wobjdata", "record",
                  [("robhold", BOOL), ("ufprog", BOOL), ("ufmec", STRING), ("uframe", POSE),
                   ("oframe", POSE)])
+# Marker types of built-in parameters that take num or dnum (Abs, Incr ...) and any data
+# (ValToStr, StrToVal ...); never the type of data.
+ANYNUM = RType("num", "anynum")
+ANYTYPE = RType("anytype", "anytype")
+
 ERRNUM = make_alias("errnum", NUM)
 INTNUM = make_alias("intnum", NUM)
 
@@ -163,6 +173,9 @@ def default_value(t: AnyType) -> Any:
         return ""
     if k == "record":
         return [default_value(ft) for _, ft in t.fields]
+    if k == "clock":
+        # [accumulated seconds, start time while running or None]
+        return [0.0, None]
     return None
 
 

@@ -20,6 +20,7 @@ from . import rtypes as T  # noqa: N812
 from .controller import Controller
 from .errors import ControllerError, Pos, RapidRuntimeError, StepBudgetExceeded
 from .values import ERROR_BY_NUMBER, ERROR_NUMBERS
+from .world import World
 
 Fn = Callable[[list[Any]], Any]
 
@@ -50,6 +51,10 @@ class ProgramState(Protocol):
 
     def predef_value(self, name: str) -> Any:
         """The pristine value of a predefined constant such as ``wobj0``."""
+        ...
+
+    def run_trap(self, intno: int, trap: Any) -> None:
+        """Run a TRAP routine for interrupt ``intno`` (INTNO holds it meanwhile)."""
         ...
 
 
@@ -158,9 +163,13 @@ class Runtime:
     """The state of a running program; built-ins receive it as ``ctx``."""
 
     def __init__(self, program: ProgramState, controller: Controller,
-                 output: Callable[[str], None] | None, step_budget: int) -> None:
+                 output: Callable[[str], None] | None, step_budget: int,
+                 world: World | None = None) -> None:
         self.program = program
         self.controller = controller
+        #: Signals, interrupts, pendant answers, calendar (:mod:`rapidinterp.world`).
+        self.world = world if world is not None else World(controller)
+        self.world.run_trap = self._run_trap
         self.output = output
         self.lines: list[str] = []
         self.events: list[tuple[str, str, list[str], Pos]] = []
@@ -186,7 +195,7 @@ class Runtime:
     def call_controller(self, at: Pos, fn: Callable[..., Any], *args: Any, **kw: Any) -> Any:
         """Call the controller, turning its ControllerError into a RAPID error at ``at``."""
         try:
-            return fn(*args, **kw)
+            r = fn(*args, **kw)
         except ControllerError as exc:
             num = ERROR_NUMBERS.get(exc.errname)
             if num is None:
@@ -194,6 +203,14 @@ class Runtime:
                 ERROR_NUMBERS[exc.errname] = num
                 ERROR_BY_NUMBER[num] = exc.errname
             raise RapidRuntimeError(exc.message, at, exc.errname, num) from None
+        # Time has passed: due inputs and interrupts are served before the next instruction.
+        self.world.service()
+        return r
+
+    def _run_trap(self, intno: int) -> None:
+        trap = self.world.ints.traps.get(intno)
+        if trap is not None:
+            self.program.run_trap(intno, trap)
 
     def stop(self, pos: Pos) -> None:
         """Stop: end the run."""

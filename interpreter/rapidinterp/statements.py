@@ -351,16 +351,21 @@ class StmtCompiler(RoutineCompiler):
         trap = ctx.scope.routines.get(s.trap.upper()) or self.global_routines.get(s.trap.upper())
         if trap is None or trap.kind != "TRAP":
             raise RapidSemanticError(f"unknown TRAP routine '{s.trap}'", s.pos)
-        # Interrupts never fire in this interpreter (no I/O); CONNECT only gives the
-        # interrupt variable an identity, as on a controller.
-        counter = [0]
         ref = self._ref_fn(cont, key)
+        holder = self._ctx_holder
+        pos = s.pos
 
         def con(F: list[Any]) -> None:
             c, k = ref(F)
-            counter[0] += 1
-            c[k] = float(counter[0])
+            ints = holder[0].world.ints
+            if int(c[k]) in ints.traps:
+                raise rt_error("ERR_ALRDYCNT", "this interrupt variable is already connected "
+                               "to a TRAP (IDelete it first)", pos)
+            intno = ints.new_number()
+            ints.connect(intno, trap)
+            c[k] = float(intno)
         return con
+
 
 
 def plain_block(seq: list[Fn]) -> Fn:

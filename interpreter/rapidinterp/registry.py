@@ -1,0 +1,113 @@
+"""The one registry of built-ins (:data:`BUILTINS`) and the ways to fill it.
+
+Signatures come from two places: the RobotWare catalogue (:mod:`rapidinterp.catalogue`, data)
+for everything added with :func:`simulate`, and explicit parameter lists (:func:`reg`) for the
+original math, string and motion built-ins. :func:`fill_not_simulated` then gives every
+catalogue entry without an implementation a stop that ``run`` reports as "not simulated"; the
+checker knows their signatures all the same. Implementations live in :mod:`.builtins` and
+:mod:`.builtins_io`; none of them imports the compiler.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from . import rtypes as T  # noqa: N812
+from .catalogue import SIGNATURES
+from .errors import NotSimulated, Pos, RapidRuntimeError
+from .values import ERROR_NUMBERS
+
+__all__ = ["BUILTINS", "BParam", "Builtin", "P", "fill_not_simulated", "reg", "rt_error",
+           "simulate"]
+
+
+@dataclass(frozen=True)
+class BParam:
+    """A built-in's parameter; ``group`` ties alternatives ``\\X | \\Y`` together."""
+
+    name: str
+    type: T.RType
+    mode: str | None = None
+    optional: bool = False
+    group: int | None = None
+    ndims: int = 0
+
+
+@dataclass(frozen=True)
+class Builtin:
+    """One built-in function (``rtype`` set) or instruction.
+
+    ``lazy`` names (upper case) the parameters whose argument is passed as a closure of no
+    arguments instead of a value (WaitUntil's condition is evaluated again and again).
+    ``simulated`` is False for catalogue entries that ``run`` refuses."""
+
+    name: str
+    params: tuple[BParam, ...]
+    impl: Callable[..., Any]
+    rtype: T.RType | None = None
+    pure: bool = False
+    lazy: frozenset[str] = frozenset()
+    simulated: bool = True
+
+    @property
+    def is_func(self) -> bool:
+        """True for functions."""
+        return self.rtype is not None
+
+
+BUILTINS: dict[str, Builtin] = {}
+
+
+def reg(name: str, params: list[BParam], rtype: T.RType | None = None,
+        pure: bool = False) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Register an implementation with an explicit signature."""
+    def deco(fn: Callable[..., Any]) -> Callable[..., Any]:
+        BUILTINS[name.upper()] = Builtin(name, tuple(params), fn, rtype, pure)
+        return fn
+    return deco
+
+
+def _params(name: str) -> tuple[BParam, ...]:
+    sig = SIGNATURES[name.upper()]
+    return tuple(BParam(p.name, p.type, p.mode, p.optional, p.group, p.ndims)
+                 for p in sig.params)
+
+
+def simulate(name: str, lazy: tuple[str, ...] = ()) -> Callable[[Callable[..., Any]],
+                                                                 Callable[..., Any]]:
+    """Register the implementation of a catalogue built-in (its signature is the table's)."""
+    sig = SIGNATURES[name.upper()]
+
+    def deco(fn: Callable[..., Any]) -> Callable[..., Any]:
+        BUILTINS[name.upper()] = Builtin(sig.name, _params(name), fn, sig.rtype,
+                                         lazy=frozenset(x.upper() for x in lazy))
+        return fn
+    return deco
+
+
+def P(name: str, t: T.RType, mode: str | None = None, opt: bool = False,
+      group: int | None = None, ndims: int = 0) -> BParam:
+    """Shorthand for a parameter."""
+    return BParam(name, t, mode, opt, group, ndims)
+
+
+def rt_error(errname: str, message: str, pos: Pos) -> RapidRuntimeError:
+    """A catchable runtime error ``errname`` at ``pos``."""
+    return RapidRuntimeError(message, pos, errname, ERROR_NUMBERS[errname])
+
+
+def _refuse(name: str) -> Callable[..., Any]:
+    def not_simulated(ctx: Any, pos: Pos, *args: Any) -> Any:
+        raise NotSimulated(f"{name} is a RobotWare built-in that is not simulated (check "
+                           "accepts it; run cannot execute it)", pos)
+    return not_simulated
+
+
+def fill_not_simulated() -> None:
+    """Give every catalogue signature without an implementation its "not simulated" stop."""
+    for key, sig in SIGNATURES.items():
+        if key not in BUILTINS:
+            BUILTINS[key] = Builtin(sig.name, _params(key), _refuse(sig.name), sig.rtype,
+                                    simulated=False)
