@@ -78,9 +78,7 @@ def test_the_interpreter_imports_nothing_from_rapidgen() -> None:
 
 @pytest.mark.parametrize("mods", [
     RAPIDGEN,
-    # The interpreter's evaluator <-> builtins/checker cycle is being split (issue 10): strict,
-    # so the marker must go the moment the cycle does.
-    pytest.param(INTERP, marks=pytest.mark.xfail(strict=True, reason="evaluator split pending")),
+    INTERP,
 ], ids=["rapidgen", "rapidinterp"])
 def test_no_import_cycles(mods: dict[str, Path]) -> None:
     graph: dict[str, set[str]] = {}
