@@ -20,21 +20,25 @@ Rules (each violation is a :class:`~rapidinterp.errors.RapidSemanticError` with 
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 from .errors import RapidError
 from .parser import parse
 from .program import Program
 from .rules import require_assignable, require_bool, require_numeric, type_mismatch
+from .signals import SignalSpec
 
 __all__ = ["check_sources", "require_assignable", "require_bool", "require_numeric",
            "type_mismatch"]
 
 
-def check_sources(sources: Mapping[str, str], syntax_only: bool = False) -> list[RapidError]:
+def check_sources(sources: Mapping[str, str], syntax_only: bool = False,
+                  signals: Sequence[SignalSpec] | None = None) -> list[RapidError]:
     """Parse (and unless ``syntax_only``, compile and check) the given files, without running.
 
-    ``sources`` maps file names to text. Returns the problems found, in source order, empty
+    ``sources`` maps file names to text. ``signals``: the I/O configuration's signals
+    (:func:`rapidinterp.signals.parse_signals`); without it an undeclared name where a signal
+    is expected is taken as one (see :class:`~rapidinterp.program.Program`). Returns the problems found, in source order, empty
     when clean: every file's syntax error, or (when all files parse) the declaration error
     that stops the check, or the first error of each routine."""
     modules = []
@@ -47,7 +51,7 @@ def check_sources(sources: Mapping[str, str], syntax_only: bool = False) -> list
     if errors or syntax_only:
         return errors
     try:
-        program = Program(modules, all_errors=True)
+        program = Program(modules, all_errors=True, signals=signals)
     except RapidError as exc:
         return [exc]
     return sorted(program.errors, key=_order)
