@@ -14,7 +14,6 @@ import re
 from pathlib import Path
 
 import pytest
-
 from rapidinterp.checker import check_sources
 from rapidinterp.signals import parse_signals
 
