@@ -31,6 +31,7 @@ arrays                  nested sequences / numpy arrays        numpy array (nume
 from __future__ import annotations
 
 import dataclasses
+import datetime as _dt
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -46,9 +47,12 @@ from .errors import Pos, RapidError, RapidSemanticError
 from .parser import parse
 from .program import Program
 from .runtime import DEFAULT_STEP_BUDGET, ProgramExit, RoutineInfo, Runtime
+from .signals import InputEvent, InputRule, SignalSpec, parse_inputs, parse_signals
 from .values import f32
+from .world import Answer, World, parse_answers
 
-__all__ = ["RapidProgram", "RunResult", "from_rapid", "load_files", "load_sources", "to_rapid"]
+__all__ = ["IOSetup", "RapidProgram", "RunResult", "from_rapid", "load_files", "load_sources",
+           "to_rapid"]
 
 _VECTOR_TYPES = {"POS", "ORIENT", "CONFDATA", "ROBJOINT", "EXTJOINT"}
 _DATACLASS_TYPES: dict[str, type] = {
@@ -62,24 +66,71 @@ _DATACLASS_TYPES: dict[str, type] = {
 class RunResult:
     """What a run produced: TPWrite ``lines``, ErrWrite ``events``, the ``controller`` (with
     its simulated clock ``controller.now`` in s) and how the program ended (``how``: ``end``,
-    ``EXIT`` or ``Stop``)."""
+    ``EXIT`` or ``Stop``). ``world``: the run's signals (``world.io``, a
+    :class:`~rapidinterp.signals.SignalTable` with every change and its time), interrupts and
+    pendant answers left over."""
 
     lines: list[str]
     events: list[tuple[str, str, list[str], Pos]]
     controller: Controller
     how: str
+    world: World | None = None
+
+
+@dataclass(frozen=True)
+class IOSetup:
+    """The simulated world a run starts in: the I/O configuration's ``signals`` (None: take
+    undeclared signal names as signals), scripted ``inputs`` (timed changes and event rules),
+    pendant ``answers`` and the controller's date and time at the start."""
+
+    signals: list[SignalSpec] | None = None
+    inputs: tuple[list[InputEvent], list[InputRule]] | None = None
+    answers: list[Answer] | None = None
+    start_time: _dt.datetime | None = None
+
+    @classmethod
+    def from_files(cls, signals: str | Path | None = None, inputs: str | Path | None = None,
+                   answers: str | Path | None = None) -> IOSetup:
+        """Read the signal file, the input script and the answers file (each optional);
+        a bad line is a RapidError with FILE:LINE:COL."""
+        return cls(
+            parse_signals(_read(signals), str(signals)) if signals is not None else None,
+            parse_inputs(_read(inputs), str(inputs)) if inputs is not None else None,
+            parse_answers(_read(answers), str(answers)) if answers is not None else None,
+        )
+
+
+def _read(path: str | Path) -> str:
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise RapidError(f"cannot read {path}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise RapidError(f"{path} is not UTF-8 text") from None
 
 
 class RapidProgram:
     """Loaded and checked RAPID modules (see the module docstring)."""
 
     def __init__(self, program: Program, controller: Controller | None = None,
-                 output: Callable[[str], None] | None = None) -> None:
+                 output: Callable[[str], None] | None = None,
+                 io: IOSetup | None = None) -> None:
         self.program = program
         self.controller = controller or RecordingController()
         self.output = output
-        self.runtime: Runtime = program.start(self.controller, output)
+        self.io = io or IOSetup()
+        self.runtime: Runtime = self._start()
         self.outputs: dict[str, Any] = {}
+
+    def _start(self) -> Runtime:
+        io = self.io
+        return self.program.start(self.controller, self.output, inputs=io.inputs,
+                                  answers=io.answers, start_time=io.start_time)
+
+    @property
+    def world(self) -> World:
+        """The current run's signals, interrupts and pendant answers."""
+        return self.runtime.world
 
     @property
     def lines(self) -> list[str]:
@@ -88,7 +139,7 @@ class RapidProgram:
 
     def reset(self) -> None:
         """Initialise every global again and clear the output (a fresh program start)."""
-        self.runtime = self.program.start(self.controller, self.output)
+        self.runtime = self._start()
 
     # -- routines ---------------------------------------------------------------------------
     def routine(self, name: str) -> RoutineInfo:
@@ -156,7 +207,8 @@ class RapidProgram:
             self.program.invoke(info, [B.ABSENT] * len(info.params))
         except ProgramExit as exc:
             how = exc.how
-        return RunResult(self.runtime.lines, self.runtime.events, self.controller, how)
+        return RunResult(self.runtime.lines, self.runtime.events, self.controller, how,
+                         self.runtime.world)
 
     # -- data -------------------------------------------------------------------------------
     def get(self, name: str) -> Any:
@@ -185,14 +237,18 @@ class RapidProgram:
 
 def load_sources(sources: Mapping[str, str] | str, *, controller: Controller | None = None,
                  output: Callable[[str], None] | None = None,
-                 step_budget: int = DEFAULT_STEP_BUDGET) -> RapidProgram:
-    """Parse, check and load modules given as ``{file name: text}`` (or one text)."""
+                 step_budget: int = DEFAULT_STEP_BUDGET,
+                 io: IOSetup | None = None) -> RapidProgram:
+    """Parse, check and load modules given as ``{file name: text}`` (or one text). ``io``:
+    signals, scripted inputs, pendant answers (:class:`IOSetup`)."""
     if isinstance(sources, str):
         sources = {"<string>": sources}
     modules = []
     for name, text in sources.items():
         modules.extend(parse(text, name))
-    return RapidProgram(Program(modules, step_budget), controller, output)
+    io = io or IOSetup()
+    return RapidProgram(Program(modules, step_budget, signals=io.signals), controller, output,
+                        io)
 
 
 def load_files(paths: Iterable[str | Path], **kw: Any) -> RapidProgram:

@@ -461,6 +461,8 @@ def apply_triggers(ctx: Runtime, pos: Pos, triggers: tuple[Trigger, ...],
     w = ctx.world
     for tr, t in zip(triggers, times, strict=True):
         if tr.action in ("DO", "AO", "GO"):
+            if tr.signal not in w.trigger_signals:
+                w.trigger_signals.append(tr.signal)
             w.write(tr.signal, tr.value, pos, t)
         elif tr.action == "INT":
             w.ints.order(tr.interrupt, t)

@@ -39,8 +39,9 @@ def check_sources(sources: Mapping[str, str], syntax_only: bool = False,
     ``sources`` maps file names to text. ``signals``: the I/O configuration's signals
     (:func:`rapidinterp.signals.parse_signals`); without it an undeclared name where a signal
     is expected is taken as one (see :class:`~rapidinterp.program.Program`). Returns the
-    problems found, in source order, empty when clean: every file's syntax error, or (when all files parse) the declaration error
-    that stops the check, or the first error of each routine."""
+    problems found, in source order, empty when clean: every file's syntax error, or (when
+    all files parse) the declaration error that stops the check, or the first error of each
+    routine."""
     modules = []
     errors: list[RapidError] = []
     for name, text in sources.items():

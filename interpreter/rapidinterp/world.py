@@ -58,8 +58,7 @@ def parse_answers(text: str, file: str = "<answers>") -> list[Answer]:
         if not sep or not instr.strip() or not value.strip():
             raise RapidError("an answer line is 'INSTRUCTION, VALUE' (e.g. 'TPReadFK, 2')",
                              Pos(file, lineno, col, text))
-        vcol = len(instr) + 2 + len(value) - len(value.lstrip())
-        out.append(Answer(instr.strip(), value.strip(), Pos(file, lineno, vcol, text)))
+        out.append(Answer(instr.strip(), value.strip(), Pos(file, lineno, col, text)))
     return out
 
 
@@ -81,6 +80,8 @@ class World:
         self.reads: set[str] | None = None
         #: Incremented by every built-in that reads the clock (a WaitUntil then polls).
         self.time_reads = 0
+        #: Outputs that triggers (TriggL/J/C, MoveLDO ...) set, in the order of their first use.
+        self.trigger_signals: list[str] = []
         self.run_trap: Callable[[int], None] | None = None
         self.in_trap = False
 

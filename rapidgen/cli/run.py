@@ -1,6 +1,10 @@
-"""``rapidgen run FILE.mod [MORE.mod ...] [--entry main] [--log joints.csv]``.
+"""``rapidgen run FILE.mod [MORE.mod ...] [--entry main] [--log joints.csv] [--signals FILE]
+[--inputs FILE] [--answers FILE]``.
 
-Loads the modules, checks them (names, types, argument lists) and runs PROC ``--entry``. Each
+Loads the modules, checks them (names, types, argument lists) and runs PROC ``--entry``.
+``--signals``: the I/O configuration (name, type, initial value a line); ``--inputs``: scripted
+input changes (time or ``@OUTPUT=VALUE[+DELAY]``, signal, value); ``--answers``: pendant answers
+(instruction, value), formats in :mod:`rapidinterp.signals` and :mod:`rapidinterp.world`. Each
 TPWrite prints one line on stdout as it happens; ErrWrite messages go to stderr. Exit 0 when
 the program ends (normally, by EXIT or by Stop), 1 on a RAPID error, printed as
 ``FILE:LINE:COL: error: ...`` with the source line and a caret.
@@ -11,7 +15,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from rapidinterp.api import load_files
+from rapidinterp.api import IOSetup, load_files
 from rapidinterp.controller import Controller
 from rapidinterp.errors import RapidError
 from rapidinterp.evaluator import DEFAULT_STEP_BUDGET
@@ -27,7 +31,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the PROC to run (default: main)")
     parser.add_argument("--log", metavar="joints.csv", default=None,
                         help="write one row per controller interpolation step: t,j1..j6 (deg), "
-                             "x,y,z (mm), q1..q4, manipulability")
+                             "x,y,z (mm), q1..q4, manipulability, then one column per output "
+                             "signal the program changes")
+    parser.add_argument("--signals", metavar="FILE", default=None,
+                        help="the I/O configuration: 'name, type, initial value' a line (type "
+                             "DI, DO, AI, AO, GI, GO); without it undeclared signal names are "
+                             "taken as signals")
+    parser.add_argument("--inputs", metavar="FILE", default=None,
+                        help="scripted inputs: 'time, signal, value' or "
+                             "'@OUTPUT=VALUE[+DELAY], signal, value' a line")
+    parser.add_argument("--answers", metavar="FILE", default=None,
+                        help="pendant answers in order: 'TPReadFK, 2', 'TPReadNum, 12.5', "
+                             "'UIMsgBox, resYes' a line")
     parser.add_argument("--max-steps", type=int, default=DEFAULT_STEP_BUDGET, metavar="N",
                         help="stop after N loop iterations and calls, to end endless loops "
                              f"(default: {DEFAULT_STEP_BUDGET})")
@@ -66,8 +81,9 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.flush()
 
     try:
+        io = IOSetup.from_files(args.signals, args.inputs, args.answers)
         prog = load_files(args.files, controller=controller, output=out,
-                          step_budget=args.max_steps)
+                          step_budget=args.max_steps, io=io)
         result = prog.run(args.entry)
     except RapidError as exc:
         sys.stdout.flush()

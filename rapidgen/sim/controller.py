@@ -98,7 +98,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -110,6 +110,7 @@ from rapidinterp.controller import (
     RobTarget,
     SpeedData,
     ToolData,
+    Trigger,
     WObjData,
     ZoneData,
 )
@@ -197,7 +198,9 @@ class JointLog:
     """The joint log: one row per interpolation step.
 
     ``t[N]`` (s), ``joints[N, 6]`` (deg), ``xyz[N, 3]`` (mm) and ``quat[N, 4]`` (the TCP in the
-    base frame), ``manipulability[N]`` (``|det J|``, m^3).
+    base frame), ``manipulability[N]`` (``|det J|``, m^3). ``signals``: one column per output
+    signal the program changed, by its name (0/1, or the analog/group value at each row's
+    time), in the order of their first change.
     """
 
     t: FloatArray
@@ -205,6 +208,7 @@ class JointLog:
     xyz: FloatArray
     quat: FloatArray
     manipulability: FloatArray
+    signals: dict[str, FloatArray] = field(default_factory=dict)
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -219,6 +223,7 @@ class JointLog:
         for i in range(4):
             cols[f"q{i + 1}"] = self.quat[:, i]
         cols["manipulability"] = self.manipulability
+        cols.update(self.signals)
         return cols
 
     def as_array(self) -> FloatArray:
@@ -230,7 +235,10 @@ class JointLog:
         quaternions to 9 decimals, the manipulability to 9 significant digits."""
         data = self.as_array()
         fmt = ["%.6f"] + ["%.6f"] * 6 + ["%.6f"] * 3 + ["%.9f"] * 4 + ["%.9g"]
-        lines = [",".join(LOG_COLUMNS)]
+        if self.signals:
+            data = np.column_stack([data, *self.signals.values()])
+            fmt += ["%.9g"] * len(self.signals)
+        lines = [",".join([*LOG_COLUMNS, *self.signals])]
         if data.shape[0]:
             row = ",".join(fmt)
             # One C-level formatting pass over the whole table (15,000 rows in well under 0.1 s).
@@ -358,6 +366,8 @@ class IRB140Controller(Controller):
         self._chunks_q: list[FloatArray] = []
         self._chunks_tool: list[int] = []
         self._log_cache: JointLog | None = None
+        # Steps of the running TriggL/J/C: (time before, q before (rad), path (rad), tool index).
+        self._profile: list[tuple[float, FloatArray, FloatArray, int]] | None = None
         self._task = Task(self.robot, np.eye(4))
         r = self.robot
         self._phi3 = math.atan2(float(r.d[3]), float(r.a[2]))
@@ -504,6 +514,9 @@ class IRB140Controller(Controller):
         n = path.shape[0]
         if n == 0:
             return
+        if self._profile is not None:
+            # A TriggL/J/C is running: keep its steps for the trigger times.
+            self._profile.append((self.now, self.q.copy(), path, tool_idx))
         if self.keep_log:
             self._chunks_t.append(self.now + self.period * np.arange(1, n + 1))
             self._chunks_q.append(path)
@@ -546,9 +559,56 @@ class IRB140Controller(Controller):
                 xyz=T[:, :3, 3] / _MM,
                 quat=quaternion_from_matrix(T[:, :3, :3]),
                 manipulability=self._task.manipulability(q),
+                signals=self._signal_columns(t),
             )
         self._log_cache = log
         return log
+
+    def _signal_columns(self, t: FloatArray) -> dict[str, FloatArray]:
+        """Each changed output's value at the log times ``t`` (s): the last change at or
+        before the row's time (changes reported by the interpreter, possibly out of order)."""
+        cols: dict[str, FloatArray] = {}
+        changes = sorted(self.signal_log, key=lambda c: c[0])
+        for name in dict.fromkeys(n for _, n, _ in changes):
+            ts = np.array([c[0] for c in changes if c[1] == name])
+            vs = np.array([c[2] for c in changes if c[1] == name])
+            idx = np.searchsorted(ts, t + 1e-12, side="right") - 1
+            # Before its first change an output is 0 (the signal file's initial values are
+            # the interpreter's; an output it reports starts from 0 unless set otherwise).
+            cols[name] = np.where(idx >= 0, vs[np.maximum(idx, 0)], 0.0)
+        return cols
+
+    # ------------------------------------------------------------------------------ triggers
+    def trigg_move(self, kind: str, to_point: RobTarget, speed: SpeedData, zone: ZoneData,
+                   tool: ToolData, wobj: WObjData, *, cir_point: RobTarget | None = None,
+                   time: float | None, triggers: tuple[Trigger, ...], pos: Pos) -> list[float]:
+        """``TriggL/J/C``: the move, then each trigger's firing time at an interpolation step
+        (s) from the steps this motion produced (:meth:`motion_profile`)."""
+        self._profile = []
+        try:
+            return super().trigg_move(kind, to_point, speed, zone, tool, wobj,
+                                      cir_point=cir_point, time=time, triggers=triggers, pos=pos)
+        finally:
+            self._profile = None
+
+    def motion_profile(self, t0: float) -> tuple[list[float], list[float]]:
+        """The steps of the motion since ``t0`` (s): their times and the TCP path length (mm)
+        reached at each, from the TCP position at ``t0``."""
+        chunks = self._profile or []
+        if not chunks:
+            return [t0, self.now], [0.0, 0.0]
+        times = [chunks[0][0]]
+        qs = [chunks[0][1][None, :]]
+        tools = [chunks[0][3]]
+        for t_before, _, path, tool_idx in chunks:
+            times.extend((t_before + self.period * np.arange(1, path.shape[0] + 1)).tolist())
+            qs.append(path)
+            tools.extend([tool_idx] * path.shape[0])
+        q = np.concatenate(qs)
+        T = kinematics.fk(self.robot, q) @ np.stack(self._tools)[np.asarray(tools)]
+        xyz = T[:, :3, 3] / _MM
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xyz, axis=0), axis=1))])
+        return times, s.tolist()
 
     # ------------------------------------------------------------------------------ timing
     def _steps(self, seconds: float) -> int:
