@@ -17,7 +17,7 @@ MODULE Redundancy
     ! Use:  MoveL RedTarget(pTarget, tSprayGun \WObj:=wobjPaint), v500, z10, tSprayGun \WObj:=wobjPaint;
     !
     ! Global routines:
-    !   RedTarget(Target, Tool \WObj)      robtarget with phi := -p(s)
+    !   RedTarget(Target, Tool \WObj)       robtarget with phi := -p(s)
     !   RedP(x, y, z, psi, theta)        p(s) [deg]
     !   RedInDomain(x, y, z, psi, theta) TRUE inside the fitted domain
     !   RedZYZFromQuat(q)              ZYZ angles [deg] of an orient
