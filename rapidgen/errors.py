@@ -11,6 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 
+#: Characters of a source line shown under a message; longer lines are cut around the column.
+SOURCE_WINDOW = 160
+
+
 @dataclass(frozen=True)
 class SourcePos:
     """A position in a user's file: 1-based line and column, as editors count them."""
@@ -50,9 +54,19 @@ class UserError(Exception):
         lines = [head]
         src = self.pos.source_line
         if src is not None and self.pos.line is not None:
-            lines.append(src.rstrip("\r\n").expandtabs(1))
-            if self.pos.column is not None and self.pos.column >= 1:
-                lines.append(" " * (self.pos.column - 1) + "^")
+            text = src.rstrip("\r\n").expandtabs(1)
+            col = self.pos.column if self.pos.column is not None else 0
+            if len(text) > SOURCE_WINDOW:
+                # A long line (a 2 MB CSV row) is shown around the column, not in full.
+                start = max(0, min(col - 1 - SOURCE_WINDOW // 2, len(text) - SOURCE_WINDOW))
+                shown = text[start:start + SOURCE_WINDOW]
+                lead = "..." if start > 0 else ""
+                tail = "..." if start + SOURCE_WINDOW < len(text) else ""
+                text = lead + shown + tail
+                col = col - start + len(lead)
+            lines.append("".join(c if c.isprintable() else "?" for c in text))
+            if col >= 1:
+                lines.append(" " * (col - 1) + "^")
         return "\n".join(lines)
 
     def __str__(self) -> str:

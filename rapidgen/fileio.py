@@ -1,55 +1,245 @@
-"""Atomic output: a command either writes all its files or leaves nothing half-written."""
+"""Writing outputs the way a shell redirect would, but never half-written.
+
+* A regular file (or a name that does not exist yet) is written atomically: the content goes
+  to a temporary file beside the destination, which is then renamed over it (atomic on POSIX).
+  The new file gets the mode of the file it replaces, or ``0666`` less the umask for a new one,
+  as ``>`` would give it (``mkstemp`` alone would leave ``0600``).
+* A symlink is followed: the file it points to is replaced, the link stays a link.
+* A device (``/dev/null``, a terminal) or a FIFO is written through, as ``>`` would; renaming
+  over it would replace ``/dev/null`` with a plain file when run as root.
+* Several files of one command are staged together and renamed only when all are complete;
+  a directory of outputs (:func:`staging_dir`) is created only when the command succeeds.
+
+Destinations are checked *before* the work (:func:`check_output_file`,
+:func:`check_output_dir`), so a long fit does not end in "permission denied".
+"""
 
 from __future__ import annotations
 
 import os
 import shutil
+import stat
 import tempfile
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 
+from rapidgen.errors import SourcePos, UserError
+
+__all__ = ["atomic_write_files", "atomic_write_text", "check_output_dir", "check_output_file",
+           "read_text_file", "same_file", "staging_dir"]
+
+
+def _umask() -> int:
+    # os.umask can only be read by setting it; set it straight back.
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _fail(path: str | os.PathLike[str], what: str) -> UserError:
+    return UserError(what, SourcePos(str(path)))
+
+
+def _resolve(path: Path) -> Path:
+    """The file a write to ``path`` lands in: symlinks followed (a dangling link's target)."""
+    return Path(os.path.realpath(path))
+
+
+def _is_special(path: Path) -> bool:
+    """True for an existing device or FIFO (written through, never replaced)."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return False
+    return stat.S_ISCHR(mode) or stat.S_ISBLK(mode) or stat.S_ISFIFO(mode)
+
+
+def check_output_file(path: str | os.PathLike[str], what: str = "output file") -> None:
+    """Refuse (UserError) a destination that cannot be written, before any work is done.
+
+    Accepted: an existing writable regular file, a new name in a writable directory, a
+    writable device or FIFO, a symlink to any of these.
+    """
+    text = os.fspath(path)
+    if text == "":
+        raise UserError(f"the {what} name is empty")
+    p = Path(text)
+    real = _resolve(p)
+    if real.is_dir():
+        raise _fail(text, f"the {what} is a directory; give a file name")
+    if _is_special(real):
+        if not os.access(real, os.W_OK):
+            raise _fail(text, f"cannot write the {what}: permission denied")
+        return
+    parent = real.parent
+    if not parent.exists():
+        raise _fail(text, f"cannot write the {what}: directory {parent} does not exist")
+    if not parent.is_dir():
+        raise _fail(text, f"cannot write the {what}: {parent} is not a directory")
+    if real.exists() and not real.is_file():
+        raise _fail(text, f"cannot write the {what}: it exists and is not a regular file")
+    # The file is replaced by a rename, so the directory must be writable, not only the file.
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise _fail(text, f"cannot write the {what}: directory {parent} is not writable")
+
+
+def check_output_dir(path: str | os.PathLike[str], what: str = "output directory") -> None:
+    """Refuse (UserError) a directory of outputs that cannot be created or written into."""
+    text = os.fspath(path)
+    if text == "":
+        raise UserError(f"the {what} name is empty")
+    real = _resolve(Path(text))
+    if real.exists():
+        if not real.is_dir():
+            raise _fail(text, f"the {what} exists and is not a directory")
+        if not os.access(real, os.W_OK | os.X_OK):
+            raise _fail(text, f"cannot write into the {what}: permission denied")
+        return
+    anc = real.parent
+    while not anc.exists():
+        anc = anc.parent
+    if not anc.is_dir():
+        raise _fail(text, f"cannot create the {what}: {anc} is a file, not a directory")
+    if not os.access(anc, os.W_OK | os.X_OK):
+        raise _fail(text, f"cannot create the {what}: {anc} is not writable")
+
+
+def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
+    """True when ``a`` and ``b`` name the same existing file (links followed)."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
+
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
-    """Write ``text`` (UTF-8, newlines as given) to ``path`` through a temporary file and rename."""
+    """Write ``text`` (UTF-8, newlines as given) to ``path`` (see the module docstring)."""
     atomic_write_files({Path(path): text})
 
 
-def atomic_write_files(files: Mapping[Path, str | bytes]) -> None:
-    """Write several files so that an error leaves none of them behind half-written.
+def _new_mode(real: Path) -> int:
+    try:
+        return stat.S_IMODE(os.stat(real).st_mode)
+    except OSError:
+        return 0o666 & ~_umask()
 
-    Every file is first written next to its destination under a temporary name; only when all
-    of them are complete are they renamed into place (a rename is atomic on POSIX).
+
+def _as_bytes(content: str | bytes) -> bytes:
+    return content.encode("utf-8") if isinstance(content, str) else content
+
+
+def atomic_write_files(files: Mapping[Path, str | bytes]) -> None:
+    """Write several files so that an error leaves none of them changed or half-written.
+
+    Regular destinations are staged beside themselves and renamed into place once all are
+    complete; devices and FIFOs are written through last (they cannot be staged). Missing
+    parent directories are created (with the umask's modes) only when everything is staged.
+    Raises :class:`UserError` when a destination cannot be written.
     """
     staged: list[tuple[Path, Path]] = []
+    through: list[tuple[Path, bytes]] = []
+    made_dirs: list[Path] = []
     try:
         for dest_name, content in files.items():
-            dest = Path(dest_name)
-            dest.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp_name = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
+            real = _resolve(Path(dest_name))
+            if _is_special(real):
+                through.append((real, _as_bytes(content)))
+                continue
+            if real.is_dir():
+                raise _fail(dest_name, "cannot write the file: it is a directory")
+            if not real.parent.exists():
+                missing = [d for d in (real.parent, *real.parent.parents) if not d.exists()]
+                real.parent.mkdir(parents=True, exist_ok=True)
+                made_dirs += missing
+            fd, tmp_name = tempfile.mkstemp(prefix=f".{real.name}.", suffix=".tmp",
+                                            dir=real.parent)
+            staged.append((Path(tmp_name), real))
             with os.fdopen(fd, "wb") as fh:
-                fh.write(content.encode("utf-8") if isinstance(content, str) else content)
-            staged.append((Path(tmp_name), dest))
+                fh.write(_as_bytes(content))
+                os.fchmod(fh.fileno(), _new_mode(real))
         for tmp_path, dest in staged:
             os.replace(tmp_path, dest)
+        staged = []
+        made_dirs = []
+        for real, data in through:
+            with open(real, "wb") as fh:
+                fh.write(data)
+    except OSError as exc:
+        raise UserError(f"cannot write the file: {exc.strerror or exc}",
+                        SourcePos(str(exc.filename or next(iter(files), "")))) from None
     finally:
         for tmp_path, _ in staged:
-            if tmp_path.exists():
-                tmp_path.unlink()
+            tmp_path.unlink(missing_ok=True)
+        for d in sorted(made_dirs, key=lambda p: len(p.parts), reverse=True):
+            try:
+                d.rmdir()
+            except OSError:
+                pass
 
 
 @contextmanager
 def staging_dir(final_dir: str | os.PathLike[str]) -> Iterator[Path]:
-    """Yield a temporary directory whose files are moved into ``final_dir`` on success only."""
-    final = Path(final_dir)
-    final.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=".rapidgen-", dir=final))
+    """Yield a temporary directory whose files are moved into ``final_dir`` on success only.
+
+    Nothing exists at ``final_dir`` until the block succeeds: when it did not exist it is
+    created then (mode ``0777`` less the umask); when it did, the staged files replace their
+    namesakes in it (keeping their modes, through symlinks as :func:`atomic_write_files`).
+    An exception, Ctrl-C included, removes the staging directory and leaves ``final_dir`` as
+    it was.
+    """
+    check_output_dir(final_dir)
+    final = _resolve(Path(final_dir))
+    anc = final.parent
+    while not anc.exists():
+        anc = anc.parent
+    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.rapidgen-", dir=anc))
     try:
         yield tmp
-        for item in sorted(tmp.rglob("*")):
-            if item.is_file():
-                dest = final / item.relative_to(tmp)
-                dest.parent.mkdir(parents=True, exist_ok=True)
-                os.replace(item, dest)
+        files = {final / item.relative_to(tmp): item.read_bytes()
+                 for item in sorted(tmp.rglob("*")) if item.is_file()}
+        atomic_write_files(files)
+        final.mkdir(parents=True, exist_ok=True)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+#: Largest input file read (bytes): a path or module this big is a mistake, not a program.
+MAX_INPUT_BYTES = 256 * 1024 * 1024
+
+
+def read_text_file(path: str | os.PathLike[str], what: str = "file",
+                   latin1_fallback: bool = False) -> str:
+    """The text of an input file, with one clear :class:`UserError` for every way it can fail.
+
+    Missing, a directory, unreadable, binary (a NUL byte) or not UTF-8 (unless
+    ``latin1_fallback``: RAPID modules saved by older RobotStudio versions are Latin-1). A
+    UTF-8 byte order mark is dropped, as spreadsheets and Windows editors write one.
+    """
+    text_path = os.fspath(path)
+    if text_path == "":
+        raise UserError(f"the {what} name is empty")
+    p = Path(text_path)
+    try:
+        if p.is_dir():
+            raise _fail(text_path, f"the {what} is a directory, not a file")
+        with open(p, "rb") as fh:
+            raw = fh.read(MAX_INPUT_BYTES + 1)
+    except FileNotFoundError:
+        raise _fail(text_path, f"the {what} does not exist") from None
+    except OSError as exc:
+        raise _fail(text_path, f"cannot read the {what}: {exc.strerror or exc}") from None
+    if len(raw) > MAX_INPUT_BYTES:
+        raise _fail(text_path, f"the {what} is larger than {MAX_INPUT_BYTES >> 20} MB")
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]
+    if b"\x00" in raw:
+        raise _fail(text_path, f"the {what} is a binary file, not text")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        if latin1_fallback:
+            return raw.decode("latin-1")
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise UserError(f"the {what} is not UTF-8 text (byte 0x{raw[exc.start]:02x})",
+                        SourcePos(text_path, line)) from None

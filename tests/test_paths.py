@@ -120,7 +120,7 @@ def test_csv_errors_name_line_and_column(text: str, line: int, col: int, words: 
 
 
 def test_missing_file_is_a_user_error(tmp_path: pytest.TempPathFactory) -> None:
-    with pytest.raises(UserError, match="no such path file"):
+    with pytest.raises(UserError, match="path file does not exist"):
         load_path(tmp_path / "nope.csv")  # type: ignore[operator]
 
 

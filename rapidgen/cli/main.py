@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+import warnings
 from collections.abc import Sequence
 
 from rapidgen import __version__
@@ -63,6 +65,18 @@ def _format_foreign_error(exc: Exception) -> str | None:
     return None
 
 
+#: Longest message printed: an error that quotes a 2 MB line is clipped, not echoed in full.
+MAX_MESSAGE_CHARS = 2000
+
+
+def _clip(text: str, limit: int = MAX_MESSAGE_CHARS) -> str:
+    lines = []
+    for line in text.split("\n"):
+        lines.append(line if len(line) <= limit else
+                     line[:limit] + f" ... ({len(line) - limit} more characters)")
+    return "\n".join(lines)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``rapidgen`` script; returns the process exit code."""
     parser = build_parser()
@@ -71,16 +85,28 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args._run(args))
+        with warnings.catch_warnings():
+            # A numpy overflow on a absurd input is a UserError further up (the readers check
+            # magnitudes); what is left must not reach the user as a Python warning.
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return int(args._run(args))
     except UserError as exc:
-        sys.stderr.write(exc.format() + "\n")
+        sys.stderr.write(_clip(exc.format()) + "\n")
         return 1
     except KeyboardInterrupt:
-        sys.stderr.write("rapidgen: interrupted\n")
+        sys.stderr.write("rapidgen: interrupted; no output was written\n")
         return 130
+    except BrokenPipeError:
+        # ``rapidgen ... | head``: the reader left; not an error of ours.
+        return 141
     except Exception as exc:
         text = _format_foreign_error(exc)
-        if text is None:
+        if text is not None:
+            sys.stderr.write(_clip(text) + "\n")
+            return 1
+        if os.environ.get("RAPIDGEN_DEBUG"):
             raise
-        sys.stderr.write(text + "\n")
-        return 1
+        sys.stderr.write(f"rapidgen {args.command}: internal error ({type(exc).__name__}: "
+                         f"{_clip(str(exc), 300)}); no output was written. Please report it "
+                         "with the command line (RAPIDGEN_DEBUG=1 shows the traceback).\n")
+        return 70

@@ -333,10 +333,7 @@ def loads_model(text: str, source: str = "<model>") -> Model:
 def load_model(path: str | os.PathLike[str]) -> Model:
     """Read a model file written by :func:`save_model`."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise UserError(f"cannot read model file: {exc.strerror}", SourcePos(str(p))) from None
-    except UnicodeDecodeError:
-        raise UserError("model file is not UTF-8 text", SourcePos(str(p))) from None
+    from rapidgen.fileio import read_text_file
+
+    text = read_text_file(p, "model file")
     return loads_model(text, str(p))

@@ -103,12 +103,9 @@ def _resolve(name_or_path: str | Path) -> tuple[str, str]:
     """Return (text, display name) of a robot file given a built-in name or a path."""
     p = Path(name_or_path)
     if p.suffix == ".json" or p.exists():
-        try:
-            return p.read_text(encoding="utf-8"), str(p)
-        except OSError as exc:
-            raise UserError(
-                f"cannot read robot file: {exc.strerror}", SourcePos(file=str(p))
-            ) from None
+        from rapidgen.fileio import read_text_file
+
+        return read_text_file(p, "robot file"), str(p)
     name = str(name_or_path)
     res = resources.files("rapidgen.robot").joinpath("data", f"{name}.json")
     if not res.is_file():

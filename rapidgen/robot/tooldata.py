@@ -332,22 +332,26 @@ def read_tool_argument(arg: str | None) -> ToolData:
     """
     if arg is None:
         return parse_tooldata(DEFAULT_TOOLDATA, source="<default tool>")
-    text, source = arg, "--tool"
-    p = Path(arg)
-    if not arg.lstrip().startswith("[") and p.is_file():
-        try:
-            text, source = p.read_text(encoding="utf-8"), str(p)
-        except (OSError, UnicodeDecodeError) as exc:
-            raise UserError(f"cannot read tooldata file: {exc}", None) from None
-        return parse_tool_file(text, source)
-    return parse_tooldata(text.strip(), source=source)
+    from rapidgen.fileio import read_text_file
+
+    text = arg.lstrip("\ufeff").strip()
+    if text == "":
+        raise UserError("--tool is empty: give a tooldata literal [robhold,tframe,tload] or a "
+                        "file holding one")
+    if not text.startswith("["):
+        # Not a literal, so a file name: say so when it is missing rather than parsing the
+        # name as RAPID ("unexpected character '.'").
+        return parse_tool_file(read_text_file(arg, "tooldata file"), arg)
+    return parse_tooldata(text, source="--tool")
 
 
 def parse_tool_file(text: str, source: str) -> ToolData:
     """A file holding a tooldata literal or declaration; errors point at its line and column."""
+    text = text.lstrip("\ufeff")
     start = text.find("[")
     if start < 0:
-        raise UserError("no tooldata literal ([robhold, tframe, tload]) in the file", None)
+        raise UserError("no tooldata literal ([robhold, tframe, tload]) in the file",
+                        SourcePos(source))
     decl_start = text.rfind("\n", 0, start) + 1
     line = text.count("\n", 0, decl_start) + 1
     end = text.find(";", start)

@@ -71,32 +71,37 @@ def run_demo(out: Path, samples: int = 5000, quiet: bool = False,
 
     if not 50 <= samples <= 1_000_000:
         raise UserError(f"--samples {samples} is out of range (50..1000000)")
-    if out.exists() and not out.is_dir():
-        raise UserError(f"{out}: exists and is not a directory")
-    written: list[Path] = []
-    files = {out / "car_door_path.csv": path_to_csv(car_door_path()),
-             out / f"{PATH_MODULE}.mod": path_module_text()}
-    atomic_write_files(files)
-    written += list(files)
-    say("path written")
+    from rapidgen.fileio import staging_dir
 
-    say(f"fitting phi = -p(s) ({samples} samples, seed {DEMO_SEED})")
-    fit = fit_model(car_door_path(), default_tool(), load_robot(), samples=samples,
-                    seed=DEMO_SEED, progress=None if not quiet else False)
+    # Everything is staged and moved into ``out`` at the end: a failure or a Ctrl-C halfway
+    # leaves no partial demo directory behind.
+    with staging_dir(out) as tmp:
+        names: list[Path] = []
+        files = {tmp / "car_door_path.csv": path_to_csv(car_door_path()),
+                 tmp / f"{PATH_MODULE}.mod": path_module_text()}
+        atomic_write_files(files)
+        names += list(files)
+        say("path written")
+
+        say(f"fitting phi = -p(s) ({samples} samples, seed {DEMO_SEED})")
+        fit = fit_model(car_door_path(), default_tool(), load_robot(), samples=samples,
+                        seed=DEMO_SEED, progress=None if not quiet else False)
+        model_file = tmp / "model.json"
+        save_model(fit.model, model_file)
+        names.append(model_file)
+
+        names += programs.generate_program(model_file, None, tmp / "baked", baked=True,
+                                           name="CarDoorBaked")
+        say("baked program generated")
+
+        report = programs.run_simulation(str(model_file), None, tmp, 4.0, 250.0, None,
+                                         execute=True, quiet=True)
+        files_sim = report["files"]
+        assert isinstance(files_sim, list)
+        names += files_sim
+        rows = report["rows"]
+        assert isinstance(rows, list)
+        say("generated RAPID run on the controller model; simulated")
+    written = [out / Path(f).relative_to(tmp) for f in names]
     model_file = out / "model.json"
-    save_model(fit.model, model_file)
-    written.append(model_file)
-
-    written += programs.generate_program(model_file, None, out / "baked", baked=True,
-                                         name="CarDoorBaked")
-    say("baked program generated")
-
-    report = programs.run_simulation(str(model_file), None, out, 4.0, 250.0, None,
-                                     execute=True, quiet=True)
-    files_sim = report["files"]
-    assert isinstance(files_sim, list)
-    written += files_sim
-    rows = report["rows"]
-    assert isinstance(rows, list)
-    say("generated RAPID run on the controller model; simulated")
     return DemoReport(fit=fit, model_file=model_file, rows=rows, written=written)

@@ -27,10 +27,9 @@ LOG_COLUMNS = ("t", "j1", "j2", "j3", "j4", "j5", "j6", "x", "y", "z", "q1", "q2
 
 def read_joint_log(file: Path) -> dict[str, FloatArray]:
     """The columns of a joint log written by ``rapidgen run --log`` as float arrays."""
-    try:
-        text = file.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise UserError(f"{file}: cannot read the joint log: {exc.strerror or exc}") from None
+    from rapidgen.fileio import read_text_file
+
+    text = read_text_file(file, "joint log")
     rows = list(csv.reader(text.splitlines()))
     if not rows:
         raise UserError("empty joint log", SourcePos(str(file), 1, 1, ""))
