@@ -8,6 +8,7 @@ MODULE SidePanel
     PERS tooldata tMyGun:=[TRUE,[[150,0,250],[0.92388,0,0.382683,0]],[2,[40,0,90],[1,0,0,0],0,0,0]];
     TASK PERS wobjdata wobjPanel:=[FALSE,TRUE,"",[[600,300,600],[0.469846,0.32899,0.469846,0.67101]],[[0,0,0],[1,0,0,0]]];
     CONST speeddata vPaint:=[200,500,5000,1000];
+    CONST jointtarget jHome:=[[0,0,0,0,30,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
 
     CONST robtarget pRow1_01:=[[-150,100,0],[1,0,0,0],[0,-2,-2,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
     CONST robtarget pRow1_02:=[[-130,100,0],[1,0,0,0],[0,-2,-2,0],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];
@@ -61,10 +62,17 @@ MODULE SidePanel
     PROC main()
         ConfJ\On;
         ConfL\On;
-        MoveJ pRow1_01,v1000,fine,tMyGun\WObj:=wobjPanel;
+        MoveAbsJ jHome,v1000,z50,tMyGun;
+        ! Approach 100 mm off the panel, then to the first target of row 1.
+        MoveJ Offs(pRow1_01,0,0,100),v1000,z20,tMyGun\WObj:=wobjPanel;
+        MoveL pRow1_01,v500,fine,tMyGun\WObj:=wobjPanel;
+        WaitTime 0.2;
         PaintRow1;
         PaintRow2;
         PaintRow3;
+        ! Retract and home.
+        MoveL Offs(pRow3_16,0,0,100),v500,z20,tMyGun\WObj:=wobjPanel;
+        MoveAbsJ jHome,v1000,fine,tMyGun;
     ENDPROC
 
     PROC PaintRow1()

@@ -11,6 +11,7 @@ import math
 import sys
 
 from rapidgen.errors import UserError
+from rapidgen.fileio import check_output_file, same_file
 from rapidgen.fit.fitting import DEFAULT_MAX_TERMS, DEFAULT_TARGET_RMS_DEG
 from rapidgen.fit.modelfile import save_model
 from rapidgen.fit.pathfit import (
@@ -22,9 +23,11 @@ from rapidgen.fit.pathfit import (
 )
 from rapidgen.fit.task import DEFAULT_LIMIT_MARGIN
 from rapidgen.paths.cardoor import car_door_path
-from rapidgen.paths.load import load_path
+from rapidgen.paths.scale import scale_warnings
+from rapidgen.rapid.usable import unusable_reasons
 from rapidgen.robot.spec import load_robot
 from rapidgen.robot.tooldata import DEFAULT_TOOLDATA, read_tool_argument
+from rapidgen.sim.painting import load_painting_path, resolve_tool
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -58,12 +61,38 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="least-squares weights: none (the paper's eq. 12), curvature of "
                              "U(phi) at each sample, or loss (reweighted on the criterion "
                              "actually lost); default none")
+    add_painting_arguments(parser)
+    parser.add_argument("--force-tool", action="store_true",
+                        help="fit for --tool even where it differs from the tool the "
+                             "program's moves use")
+    parser.add_argument("--force", action="store_true",
+                        help="exit 0 and keep the model even when it is unusable (see the "
+                             "report)")
     parser.add_argument("-o", "--output", default="model.json", metavar="FILE",
                         help="model file to write (default model.json)")
     parser.add_argument("-q", "--quiet", action="store_true", help="no report, no progress bar")
 
 
+def add_painting_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options that say which moves of a RAPID program paint (shared with optimize)."""
+    parser.add_argument("--paint-from", action="append", metavar="NAME",
+                        help="first painting target (robtarget name) or a label after which "
+                             "painting starts; repeat for several strokes")
+    parser.add_argument("--paint-to", action="append", metavar="NAME",
+                        help="last painting target or a label before which painting stops")
+    parser.add_argument("--gun", metavar="SIGNAL",
+                        help="the gun's digital output: the moves made while it is on paint "
+                             "(needs the interpreter's simulated I/O)")
+
+
+def check_seed(seed: int) -> None:
+    """``--seed`` must fit numpy's generator (0 .. 2**32 - 1)."""
+    if not 0 <= seed < 2**32:
+        raise UserError(f"--seed {seed} is out of range: give 0 to {2**32 - 1}")
+
+
 def _check_options(args: argparse.Namespace) -> None:
+    check_seed(args.seed)
     if not 50 <= args.samples <= 1_000_000:
         raise UserError(f"--samples {args.samples} is out of range (50..1000000)")
     if args.terms is not None and not 1 <= args.terms <= 4 * DEFAULT_MAX_TERMS:
@@ -79,17 +108,45 @@ def _check_options(args: argparse.Namespace) -> None:
 def run(args: argparse.Namespace) -> int:
     """Fit and write the model; print a report unless ``--quiet``."""
     _check_options(args)
-    path = car_door_path() if args.path is None else load_path(args.path)
-    tool = read_tool_argument(args.tool)
+    # Every input and the output are checked before the fit, which takes a while.
+    check_output_file(args.output, "model file")
+    for given, what in ((args.path, "--path"), (args.tool, "--tool"), (args.robot, "--robot")):
+        if given and same_file(given, args.output):
+            raise UserError(f"-o {args.output} is the same file as {what}: it would overwrite "
+                            "the input")
     robot = load_robot(args.robot)
+    given_tool = read_tool_argument(args.tool) if args.tool is not None else None
+    if args.path is None:
+        if args.paint_from or args.paint_to or args.gun:
+            raise UserError("--paint-from, --paint-to and --gun select moves of --path PROGRAM")
+        path, own, how = car_door_path(), None, "the built-in car-door path"
+    else:
+        path, own, how = load_painting_path(args.path, args.paint_from, args.paint_to, args.gun)
+    tool, tool_how = resolve_tool(own, given_tool, args.force_tool, args.path or "--tool")
+    if not args.quiet:
+        print(f"painting targets: {len(path)}, {how}")
+        print(f"tool: {tool_how}")
+    for w in scale_warnings(path):
+        sys.stderr.write(f"rapidgen fit: warning: {w}\n")
     progress = None if not args.quiet else False
     out = fit_model(path, tool, robot, robot_file=str(args.robot), samples=args.samples,
                     seed=args.seed, terms=args.terms, rms_deg=args.rms, steps=args.steps,
                     limit_margin=math.radians(args.limit_margin), progress=progress,
                     weighting=args.weight)
+    problems = unusable_reasons(out, path, robot)
+    if problems and not args.force:
+        for w in out.model.errors["warnings"]:
+            sys.stderr.write(f"rapidgen fit: warning: {w}\n")
+        raise UserError(
+            "the fitted model is not usable: " + "; ".join(problems) + ". Nothing was written. "
+            "What to do: check that the path lies well inside the robot's reach and that "
+            "--tool is your gun; try --weight loss or more --samples; or keep the model "
+            "anyway with --force")
     save_model(out.model, args.output)
     if not args.quiet:
         print(format_report(out, args.output))
     for w in out.model.errors["warnings"]:
         sys.stderr.write(f"rapidgen fit: warning: {w}\n")
+    for p in problems:
+        sys.stderr.write(f"rapidgen fit: warning: model kept with --force although {p}\n")
     return 0

@@ -1,0 +1,59 @@
+"""Whether a fitted model can be used: the rules ``rapidgen fit`` applies before it writes one.
+
+A model is *unusable* (fit exits non-zero unless ``--force``) when any of these holds:
+
+- ``generate`` would refuse the path it was fitted on: a target outside the domain, or no
+  in-range arm configuration continuing the previous target with the fitted phi
+  (:func:`rapidgen.rapid.codegen.rewrite_poses`, :func:`~rapidgen.rapid.codegen.plan_configurations`);
+- the fit's phi puts an axis out of range at a path point;
+- the fit keeps on average less than :data:`MIN_MEAN_W_RATIO` of the criterion W the optimum
+  reaches along the path (W(phi_fit) / W(phi*), DESIGN.md: judge a fit by what it loses);
+- the held-out RMS error of phi exceeds :data:`MAX_HELD_OUT_RMS_DEG` (p(s) is no function of s
+  there: two families of maxima mixed, say).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from rapidgen.errors import UserError
+from rapidgen.paths.taskpath import TaskPath
+from rapidgen.robot.spec import Robot
+
+#: Below this mean ratio W(phi_fit) / W(phi*) along the path the fit is not worth using.
+MIN_MEAN_W_RATIO = 0.8
+#: Above this held-out RMS (deg) the fitted p(s) does not describe the samples.
+MAX_HELD_OUT_RMS_DEG = 20.0
+
+
+def unusable_reasons(out: Any, path: TaskPath, robot: Robot) -> list[str]:
+    """Why the fit ``out`` (a :class:`rapidgen.fit.pathfit.FitOutcome`) cannot be used on
+    ``path``, in the user's words; empty when it can."""
+    from rapidgen.rapid import codegen
+    from rapidgen.robot.tooldata import parse_tooldata
+
+    model = out.model
+    reasons: list[str] = []
+    summary = model.errors.get("path", {})
+    bad = int(summary.get("fit_infeasible_points") or 0)
+    if bad:
+        reasons.append(f"its phi puts an axis out of range at {bad} of {len(path)} path poses")
+    w_mean = summary.get("w_ratio_mean")
+    if isinstance(w_mean, float) and math.isfinite(w_mean) and w_mean < MIN_MEAN_W_RATIO:
+        reasons.append(f"along the path it keeps only {100 * w_mean:.0f}% of the criterion the "
+                       f"best phi reaches (at least {100 * MIN_MEAN_W_RATIO:.0f}% needed)")
+    rms = model.errors.get("rms_deg")
+    if isinstance(rms, float) and math.isfinite(rms) and rms > MAX_HELD_OUT_RMS_DEG:
+        reasons.append(f"its held-out RMS error is {rms:.1f} deg (at most "
+                       f"{MAX_HELD_OUT_RMS_DEG:g} deg)")
+    if not bad:
+        try:
+            tool = parse_tooldata(model.tooldata)
+            T_new, _ = codegen.rewrite_poses(model, path.matrices())
+            cfx = model.branch.get("cfx")
+            codegen.plan_configurations(robot, T_new, tool.tframe,
+                                        int(cfx) if isinstance(cfx, int) else None)
+        except UserError as exc:
+            reasons.append(f"'rapidgen generate' would refuse the path: {exc.message}")
+    return reasons

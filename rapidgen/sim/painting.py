@@ -1,0 +1,151 @@
+"""The painted part of a user's program, and the tool and work object its moves use.
+
+:func:`painting_moves` is the one switch for where the painting segments come from:
+
+- ``--paint-from``/``--paint-to`` (labels or target names): read from the program as written
+  (:func:`rapidgen.paths.painting.select_by_names`); needs no I/O.
+- the gun signal (``--gun doSpray``, or any output the program switches): needs the program
+  run on the controller model with simulated I/O. This build's interpreter has no I/O yet, so
+  it is refused with a clear message; a static guess at what the program switches when would
+  silently differ from what it does (conditions, loops, triggers firing mid-move).
+- neither, in a program that switches no output: every robtarget move paints, said so.
+
+:func:`program_tool` gives the tooldata the painting moves use (one tool, declared in the
+modules), :func:`resolve_tool` checks it against a ``--tool`` option.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from rapidgen.errors import SourcePos, UserError
+from rapidgen.paths.painting import PaintSelection, io_statements, select_all, select_by_names
+from rapidgen.paths.rapidmodule import Move, Program
+from rapidgen.paths.taskpath import TaskPath
+from rapidgen.robot.rotations import quaternion_angle, quaternion_from_matrix
+from rapidgen.robot.tooldata import ToolData, parse_tooldata
+
+#: A ``--tool`` within this much of the module's own tool is the same tool (mm, deg): the
+#: tolerances RedTarget applies on the controller.
+SAME_TOOL_MM = 1.0
+SAME_TOOL_DEG = 0.5
+
+
+def interpreter_has_io() -> bool:
+    """Whether the interpreter simulates outputs (SetDO and friends)."""
+    from rapidinterp.builtins import BUILTINS
+
+    return "SETDO" in BUILTINS
+
+
+def painting_moves(program: Program, paint_from: list[str] | None = None,
+                   paint_to: list[str] | None = None, gun: str | None = None) -> PaintSelection:
+    """The painting moves of ``program`` (module docstring); raises UserError when they
+    cannot be known."""
+    if gun is not None and (paint_from or paint_to):
+        raise UserError("give either --gun or --paint-from/--paint-to, not both")
+    if paint_from or paint_to:
+        return select_by_names(program, paint_from, paint_to)
+    io = io_statements(program)
+    if gun is not None or io:
+        where = (f" (the program switches outputs: {io[0][0]} at {io[0][1].prefix()})"
+                 if io else "")
+        raise UserError(
+            "which moves paint follows from the gun signal, and reading it needs the program "
+            "run with simulated I/O, which this rapidgen's interpreter does not have yet"
+            f"{where}; name the painted stretch instead with --paint-from FIRST "
+            "--paint-to LAST (robtarget names or labels)",
+            io[0][1] if io and gun is None else None)
+    return select_all(program)
+
+
+def program_tool(program: Program, moves: list[Move]) -> tuple[str, ToolData] | None:
+    """(name, tooldata) of the tool the painting ``moves`` use, or None when they name none.
+
+    Raises UserError when they use several tools or one not declared with a value.
+    """
+    names = [m.tool for m in moves if m.tool is not None]
+    if not names:
+        return None
+    distinct = sorted({n.upper() for n in names})
+    if len(distinct) > 1:
+        raise UserError(f"the painting moves use several tools ({', '.join(distinct)}); rapidgen "
+                        "fits one spray gun: paint with one tool, or select the moves of one "
+                        "with --paint-from/--paint-to", moves[0].where)
+    name = names[0]
+    if name.upper() == "TOOL0":
+        raise UserError("the painting moves use tool0 (the bare flange): declare the spray gun's "
+                        "tooldata and use it in the moves", moves[0].where)
+    text = program.decl_text(name)
+    decl = program.decl(name)
+    if text is None or decl is None or getattr(decl, "type_name", "").upper() != "TOOLDATA":
+        raise UserError(f"tool '{name}' is not declared with a value in the module(s) given: "
+                        "give the module that declares it too, or --tool", moves[0].where)
+    pos = decl.init.pos
+    tool = parse_tooldata(text, source=str(pos.file), line=pos.line, column=pos.column)
+    return name, tool
+
+
+def same_tool(a: ToolData, b: ToolData) -> tuple[float, float]:
+    """(TCP distance mm, rotation deg) between two tools' frames."""
+    d = float(np.linalg.norm(a.tframe[:3, 3] - b.tframe[:3, 3])) * 1000.0
+    ang = math.degrees(float(quaternion_angle(quaternion_from_matrix(a.tframe[:3, :3]),
+                                              quaternion_from_matrix(b.tframe[:3, :3]))))
+    return d, ang
+
+
+def resolve_tool(own: tuple[str, ToolData] | None, given: ToolData | None,
+                 force: bool, source: str) -> tuple[ToolData, str]:
+    """The tool to fit and what to say about it. The module's own tool wins; a ``--tool`` that
+    contradicts it is refused unless ``force``."""
+    from rapidgen.robot.tooldata import DEFAULT_TOOLDATA, default_tool
+
+    if own is None:
+        if given is not None:
+            return given, "the tool given with --tool"
+        return default_tool(), (f"ASSUMED spray gun {DEFAULT_TOOLDATA} (the path names no tool; "
+                                "give yours with --tool)")
+    name, tool = own
+    if given is None:
+        return tool, f"{name}, the tool the program's painting moves use"
+    d, ang = same_tool(tool, given)
+    if d <= SAME_TOOL_MM and ang <= SAME_TOOL_DEG:
+        return tool, f"{name}, the tool the program's painting moves use (--tool agrees)"
+    if not force:
+        raise UserError(f"--tool differs from {name}, the tool the program's painting moves "
+                        f"use (TCP {d:.1f} mm and {ang:.1f} deg apart): the program would paint "
+                        f"with {name}; drop --tool, or add --force-tool to fit for --tool "
+                        "anyway", SourcePos(source))
+    return given, f"the tool given with --tool, NOT {name} that the moves use (--force-tool)"
+
+
+def read_sources(files: list[str]) -> dict[str, str]:
+    """The texts of RAPID modules (UTF-8, or Latin-1 as RobotStudio may save them)."""
+    from rapidgen.fileio import read_text_file
+
+    return {f: read_text_file(f, "RAPID module", latin1_fallback=True) for f in files}
+
+
+def load_painting_path(file: str, paint_from: list[str] | None = None,
+                       paint_to: list[str] | None = None, gun: str | None = None,
+                       entry: str = "main"
+                       ) -> tuple[TaskPath, tuple[str, ToolData] | None, str]:
+    """The painting path of a path file: (path in the base frame, the module's own tool if it
+    is a RAPID module, how the painting moves were chosen). CSV files paint every pose."""
+    from pathlib import Path
+
+    from rapidgen.paths.load import RAPID_SUFFIXES, load_path
+    from rapidgen.paths.rapidmodule import read_program
+
+    if Path(file).suffix.lower() not in RAPID_SUFFIXES:
+        if paint_from or paint_to or gun:
+            raise UserError("--paint-from, --paint-to and --gun select moves of a RAPID "
+                            "program; a CSV path paints every pose", SourcePos(file))
+        return load_path(file), None, "every pose of the path file"
+    program = read_program(read_sources([file]), entry)
+    sel = painting_moves(program, paint_from, paint_to, gun)
+    moves = sel.moves(program)
+    path = program.painting_path(moves, Path(file).stem)
+    return path, program_tool(program, moves), sel.how
