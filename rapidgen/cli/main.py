@@ -26,6 +26,7 @@ COMMANDS: dict[str, str] = {
     "run": "interpret RAPID modules: TPWrite to stdout, motion through the controller model",
     "check": "parse and check RAPID modules without running them (names, types, arguments)",
     "simulate": "compare phi = 0, the fit and the per-point maximum along a path (CSV, PNG)",
+    "optimize": "your program back with better rotations at its painting targets, all else kept",
 }
 
 

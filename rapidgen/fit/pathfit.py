@@ -173,9 +173,13 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
               rms_deg: float | None = None, steps: int = DEFAULT_STEPS, mu: float = DEFAULT_MU,
               limit_margin: float = DEFAULT_LIMIT_MARGIN, progress: bool | None = None,
               max_degree: int = DEFAULT_MAX_DEGREE, fourier_order: int = 2,
-              weighting: str = "none"
+              weighting: str = "none", branches: tuple[int, ...] | None = None
               ) -> FitOutcome:
-    """Run the whole fit (module docstring) and return the model with its measurements."""
+    """Run the whole fit (module docstring) and return the model with its measurements.
+
+    ``branches``: the IK branches (cfx) the family may be chosen on (default all eight); the
+    round trip passes the program's own, so the rewritten targets keep its arm configuration.
+    """
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     if not tool.robhold:
@@ -191,7 +195,8 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     s_path[:, 3] = np.unwrap(s_path[:, 3])
 
     source = path.source if path.source not in (None, "built-in") else None
-    coarse = reference.choose_family(task, s_path, source=source)
+    coarse = reference.choose_family(task, s_path, source=source,
+                                     **({"branches": branches} if branches else {}))
     _check_reachable(task, path, coarse)
     s_dense = reference.densify(s_path, DENSIFY)
     fam = reference.follow_family(task, s_dense, coarse.cfx, coarse.seed_index * DENSIFY,

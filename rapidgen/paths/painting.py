@@ -68,12 +68,7 @@ def io_statements(program: Program) -> list[tuple[str, SourcePos]]:
 
 
 def _names_of(m: Move) -> set[str]:
-    out = set()
-    if m.label:
-        out.add(m.label.upper())
-    if m.owner is not None:
-        out.add(m.owner.name.upper())
-    return out
+    return {m.label.upper()} if m.label else set()
 
 
 def _known(program: Program) -> str:

@@ -277,6 +277,17 @@ class _Reader:
                            "(give a declared robtarget, an array element with constant "
                            "indices, an aggregate or Offs(...))")
 
+    def confdata(self, node: Any) -> tuple[int, int, int, int] | None:
+        """The confdata [cf1, cf4, cf6, cfx] of a robtarget aggregate, None if not numbers."""
+        try:
+            v = self.value(node.items[2])
+        except (UserError, AttributeError, IndexError):
+            return None
+        if not (isinstance(v, list) and len(v) == 4 and all(isinstance(c, float) for c in v)):
+            return None
+        a, b, c, d = (int(round(float(x))) for x in v)
+        return a, b, c, d
+
     def robtarget(self, node: Any, name: str) -> tuple[FloatArray, FloatArray]:
         """(trans mm, unit orient) of a robtarget aggregate."""
         v = self.value(node)
@@ -386,8 +397,15 @@ class _Walker:
             if k >= len(pos_args) or pos_args[k].value is None:
                 raise self.reader.fail(st, f"{st.name} without a target")
             arg = pos_args[k].value
-            label = (arg.name if isinstance(arg, n.NameRef) else None)
-            node, oname, offset = self.reader.owner(arg, label or f"{st.name} target")
+            node, oname, offset = self.reader.owner(
+                arg, arg.name if isinstance(arg, n.NameRef) else f"{st.name} target")
+            # The target as the move writes it: a name, an element, or the expression.
+            if isinstance(arg, n.NameRef | n.IndexRef):
+                label = oname if isinstance(arg, n.IndexRef) else str(arg.name)
+            elif isinstance(arg, n.Aggregate):
+                label = None
+            else:
+                label = " ".join(expression_text(arg.pos.source or "", arg.pos).split())
             trans, rot = self.reader.robtarget(node, oname)
             T = np.eye(4)
             T[:3, :3] = matrix_from_quaternion(rot)
@@ -395,7 +413,7 @@ class _Walker:
             T = self.frame(wobj, wobj_arg) @ T
             T[:3, 3] /= 1000.0
             owner = Owner(oname, node, str(node.pos.file))
-            self.moves.append(Move(len(self.moves), st.name, st, label or oname, owner, arg,
+            self.moves.append(Move(len(self.moves), st.name, st, label, owner, arg,
                                    trans, rot, offset, T, tool, wobj, pick(sp), pick(zn),
                                    routine, labels, _sp(arg.pos)))
             labels = ()

@@ -171,6 +171,7 @@ def rewrite_program(program: Program, painting: list[Move], model: Model, robot:
         owners[key] = (m, q_obj, conf[i])
 
     painted_owner_ids = set(owners)
+    _check_stroke_entries(program, moves, conf, painted_owner_ids)
     notes: list[str] = []
     air_uses = [m for m in program.moves if m.owner is not None
                 and id(m.owner.node) in painted_owner_ids and m not in moves]
@@ -212,6 +213,9 @@ def rewrite_program(program: Program, painting: list[Move], model: Model, robot:
         if not online:
             assert m.rot is not None
             q_out = q_obj if float(np.dot(q_obj, m.rot)) >= 0 else -q_obj
+            # Components that are zero up to rounding (1e-17) are written as 0, as taught.
+            q_out = np.where(np.abs(q_out) < 1e-9, 0.0, q_out)
+            q_out = q_out / np.linalg.norm(q_out)
             new_rot = "[" + ",".join(format_num(float(v), "orient") for v in q_out) + "]"
             old_vals = np.array([_num_value(x) for x in rot_node.items])
             if np.max(np.abs(old_vals - q_out)) > 5e-7:
@@ -248,6 +252,32 @@ def rewrite_program(program: Program, painting: list[Move], model: Model, robot:
     changes.sort(key=lambda c: (c.file, c.line))
     return RoundTrip(texts=texts, changes=changes, painting=moves, u_before=u_before,
                      u_after=u_after, notes=notes)
+
+
+#: Linear motion keeps the arm configuration: a stroke entered with one of these from an air
+#: target must stay on that target's branch (cfx).
+_LINEAR = ("MOVEL", "MOVEC", "MOVELDO", "MOVECDO", "TRIGGL", "TRIGGC", "MOVELSYNC", "MOVECSYNC")
+
+
+def _check_stroke_entries(program: Program, moves: list[Move], conf: NDArray[np.int64],
+                          painted: set[int]) -> None:
+    """Refuse a painting move entered linearly from an air target on another branch (cfx):
+    the controller cannot change the arm configuration during a linear move."""
+    index = {m.index: i for i, m in enumerate(moves)}
+    for m in moves:
+        if m.index == 0 or m.instr.upper() not in _LINEAR:
+            continue
+        prev = program.moves[m.index - 1]
+        if prev.index in index or prev.owner is None or id(prev.owner.node) in painted:
+            continue
+        prev_conf = program.reader.confdata(prev.owner.node)
+        new_cfx = int(conf[index[m.index]][3])
+        if prev_conf is not None and prev_conf[3] != new_cfx:
+            raise _refuse_at(
+                m, f"this {m.instr} enters the painting from an air target on arm configuration "
+                   f"cfx {prev_conf[3]}, but the model's phi needs cfx {new_cfx} here; a linear "
+                   "move cannot change the configuration: fit on the program's own branch "
+                   "(what optimize does without --model) or make the entry move a MoveJ")
 
 
 def _num_value(e: Any) -> float:
