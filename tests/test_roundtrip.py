@@ -1,0 +1,220 @@
+"""The round trip (issue 13): the user's program in, the same program out with only the
+painting targets' orient and confdata changed, and it still runs on the controller model."""
+
+from __future__ import annotations
+
+import difflib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rapidgen.cli.main import main
+from rapidgen.errors import UserError
+from rapidgen.fit.modelfile import load_model, task_of_pose
+from rapidgen.paths.rapidmodule import read_program
+from rapidgen.robot.rotations import matrix_from_quaternion, zyz_from_matrix
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "own_path"
+SIDE = EXAMPLES / "SidePanel.mod"
+TACO = EXAMPLES / "TacoPanel.mod"
+TACO_STROKES = ["--paint-from", "stroke_1", "--paint-to", "end_1",
+                "--paint-from", "stroke_2", "--paint-to", "end_2"]
+
+
+def _optimize(tmp: Path, src: Path, *extra: str) -> tuple[int, Path]:
+    out = tmp / "out"
+    rc = main(["optimize", str(src), "-o", str(out), "--samples", "1500", "-q", *extra])
+    return rc, out
+
+
+@pytest.fixture(scope="module")
+def side(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    before = SIDE.read_bytes()
+    rc, out = _optimize(tmp_path_factory.mktemp("side"), SIDE, "--paint-from", "pRow1_01",
+                        "--paint-to", "pRow3_16")
+    assert rc == 0
+    assert SIDE.read_bytes() == before  # the input is never touched
+    return out
+
+
+@pytest.fixture(scope="module")
+def taco(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    rc, out = _optimize(tmp_path_factory.mktemp("taco"), TACO, *TACO_STROKES)
+    assert rc == 0
+    return out
+
+
+def _without_orient_conf(text: str) -> list[str]:
+    """Each line with the orient and confdata aggregates of its robtargets blanked."""
+    prog = read_program({"m.mod": text})
+    spans = []
+    from rapidgen.paths.rapidmodule import span_of
+
+    for m in prog.moves:
+        if m.owner is None:
+            continue
+        for item in m.owner.node.items[1:3]:
+            spans.append(span_of(text, item.pos))
+    for a, b in sorted(set(spans), reverse=True):
+        text = text[:a] + "#" + text[b:]
+    return text.splitlines(keepends=True)
+
+
+def _changed_lines(a: str, b: str) -> list[int]:
+    la, lb = a.splitlines(keepends=True), b.splitlines(keepends=True)
+    assert len(la) == len(lb)
+    return [i + 1 for i, (x, y) in enumerate(zip(la, lb, strict=True)) if x != y]
+
+
+def _check_rotations(orig: str, new: str, model_file: Path) -> None:
+    """Positions and spray axes kept; phi about the axis is -p(s) of the model, computed here
+    from the model's own p(s) and the ZYZ angles of the new pose in the task frame."""
+    model = load_model(model_file)
+    a = read_program({"m.mod": orig})
+    b = read_program({"m.mod": new})
+    Ta = np.stack([m.T_base for m in a.moves if m.T_base is not None])
+    Tb = np.stack([m.T_base for m in b.moves if m.T_base is not None])
+    np.testing.assert_allclose(Tb[:, :3, 3], Ta[:, :3, 3], atol=1e-9)
+    np.testing.assert_allclose(Tb[:, :3, 2], Ta[:, :3, 2], atol=2e-6)  # spray axis (tool z)
+    # Air moves at an Offs of a painted target share its orient: phi = -p(s) holds at the
+    # painted target itself, so only moves without an offset are checked.
+    plain = [not np.any(m.offset) for m in b.moves if m.T_base is not None]
+    changed = [i for i in range(len(Ta))
+               if plain[i] and not np.allclose(Ta[i], Tb[i], atol=1e-6)]
+    assert changed
+    s, _ = task_of_pose(model, Tb[changed])
+    R_task = matrix_from_quaternion(model.task_quaternion)
+    phi = zyz_from_matrix(R_task.T @ Tb[changed, :3, :3])[:, 2]
+    err = np.angle(np.exp(1j * (phi + model.p(s))))
+    assert np.max(np.abs(np.degrees(err))) < 1e-3
+
+
+def test_side_panel_diff_shows_only_painting_targets_orient_and_conf(side: Path) -> None:
+    orig = SIDE.read_text()
+    new = (side / "SidePanel.mod").read_text()
+    changed = _changed_lines(orig, new)
+    lines = orig.splitlines()
+    # Only the 48 robtarget declarations of the three rows can change; everything else (tool,
+    # work object, speeddata, MoveAbsJ home, approach and retract, WaitTime, comments) is kept.
+    assert changed and all(lines[i - 1].lstrip().startswith("CONST robtarget pRow")
+                           for i in changed)
+    assert _without_orient_conf(orig) == _without_orient_conf(new)
+    _check_rotations(orig, new, side / "model.json")
+
+
+def test_side_panel_output_runs_on_the_controller_model(side: Path) -> None:
+    from rapidgen.sim.runner import run_program
+
+    res = run_program([side / "SidePanel.mod"])
+    assert res.how == "end"
+    assert not res.controller.warnings
+
+
+def test_taco_module_round_trip_keeps_bytes_crlf_and_air_moves(taco: Path) -> None:
+    orig_b = TACO.read_bytes()
+    new_b = (taco / "TacoPanel.mod").read_bytes()
+    assert new_b.count(b"\r\n") == orig_b.count(b"\r\n") == orig_b.count(b"\n")
+    orig, new = orig_b.decode(), new_b.decode()
+    changed = _changed_lines(orig, new)
+    lines = orig.splitlines()
+    # 13 targets per stroke, two strokes; the approach, transfer and retract moves keep theirs.
+    assert len(changed) == 26
+    assert all(",v300,z5,tGun" in lines[i - 1] for i in changed)
+    assert _without_orient_conf(orig) == _without_orient_conf(new)
+    diff = [d for d in difflib.unified_diff(lines, new.splitlines(), lineterm="", n=0)
+            if d.startswith(("+", "-")) and not d.startswith(("+++", "---"))]
+    assert len(diff) == 52
+    _check_rotations(orig, new, taco / "model.json")
+
+    from rapidgen.sim.runner import run_program
+
+    assert run_program([taco / "TacoPanel.mod"]).how == "end"
+
+
+def test_online_variant_wraps_painting_targets_and_runs(tmp_path: Path) -> None:
+    rc, out = _optimize(tmp_path, TACO, *TACO_STROKES, "--online")
+    assert rc == 0
+    orig, new = TACO.read_text(), (out / "TacoPanel.mod").read_text()
+    changed = _changed_lines(orig, new)
+    assert len(changed) == 26
+    nl = new.splitlines()
+    assert all("RedTarget([[" in nl[i - 1] and "],tGun\\WObj:=wPanel),v300" in nl[i - 1]
+               for i in changed)
+    from rapidgen.sim.runner import run_program
+
+    res = run_program([out / "TacoPanel.mod", out / "Redundancy.mod"])
+    assert res.how == "end"
+
+
+def test_program_with_outputs_needs_a_named_stretch(tmp_path: Path,
+                                                    capsys: pytest.CaptureFixture[str]) -> None:
+    text = SIDE.read_text().replace("        WaitTime 0.2;\n",
+                                    "        WaitTime 0.2;\n        SetDO doSpray, 1;\n")
+    src = tmp_path / "Gun.mod"
+    src.write_text(text)
+    rc, out = _optimize(tmp_path, src)
+    err = capsys.readouterr().err
+    assert rc == 1 and "simulated I/O" in err and "--paint-from" in err
+    assert f"{src}:70:9:" in err and "SetDO doSpray" in err  # points at it
+    assert not out.exists()
+    rc, _ = _optimize(tmp_path, src, "--gun", "doSpray")
+    assert rc == 1 and "simulated I/O" in capsys.readouterr().err
+
+
+def test_output_never_overwrites_the_input(tmp_path: Path,
+                                           capsys: pytest.CaptureFixture[str]) -> None:
+    src = tmp_path / "SidePanel.mod"
+    src.write_bytes(SIDE.read_bytes())
+    rc = main(["optimize", str(src), "-o", str(tmp_path), "--paint-from", "pRow1_01"])
+    assert rc == 1 and "overwrite the input" in capsys.readouterr().err
+    assert src.read_bytes() == SIDE.read_bytes()
+
+
+def test_model_for_another_tool_is_refused(tmp_path: Path, side: Path,
+                                           capsys: pytest.CaptureFixture[str]) -> None:
+    other = tmp_path / "Other.mod"
+    other.write_text(TACO.read_text().replace("[[150,0,250],", "[[160,0,250],"))
+    rc = main(["optimize", str(other), "-o", str(tmp_path / "o"), "--model",
+               str(side / "model.json"), *TACO_STROKES])
+    assert rc == 1 and "another tool" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_literal_painted_at_two_different_poses_is_refused() -> None:
+    from rapidgen.fit.pathfit import fit_model
+    from rapidgen.rapid.roundtrip import rewrite_program
+    from rapidgen.robot.spec import load_robot
+    from rapidgen.sim.painting import program_tool
+
+    text = SIDE.read_text().replace(
+        "MoveL pRow1_16,vPaint,z5,tMyGun\\WObj:=wobjPanel;",
+        "MoveL pRow1_16,vPaint,z5,tMyGun\\WObj:=wobjPanel;\n"
+        "        MoveL Offs(pRow1_01,0,-300,-150),vPaint,z5,tMyGun\\WObj:=wobjPanel;")
+    prog = read_program({"S.mod": text})
+    moves = [m for m in prog.moves if m.owner is not None]
+    tool = program_tool(prog, moves)
+    assert tool is not None
+    robot = load_robot()
+    fit = fit_model(prog.painting_path(moves), tool[1], robot, samples=300, seed=2,
+                    progress=False)
+    with pytest.raises(UserError) as exc:
+        rewrite_program(prog, moves, fit.model, robot, tool[1])
+    assert "one literal cannot hold both" in exc.value.message
+
+
+def test_reader_takes_array_elements_and_refuses_undefined_procedures() -> None:
+    text = ("MODULE M\n"
+            "  CONST robtarget pRow{2}:=[[[1,2,3],[1,0,0,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]],"
+            "[[4,5,6],[1,0,0,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]]];\n"
+            "  PROC main()\n    MoveL pRow{2},v100,fine,tool0;\n    PaintRow4;\n  ENDPROC\n"
+            "ENDMODULE\n")
+    with pytest.raises(UserError) as exc:
+        read_program({"m.mod": text})
+    assert "'PaintRow4' is not defined" in exc.value.message
+    assert (exc.value.pos.line, exc.value.pos.column) == (5, 5)
+    prog = read_program({"m.mod": text.replace("    PaintRow4;\n", "")})
+    assert prog.moves[0].label == "pRow{2}"
+    np.testing.assert_allclose(prog.moves[0].T_base[:3, 3], [0.004, 0.005, 0.006])
+    with pytest.raises(UserError, match="outside the array"):
+        read_program({"m.mod": text.replace("pRow{2},v100", "pRow{3},v100")})
