@@ -40,8 +40,14 @@ def test_car_door_csv_and_module_give_the_built_in_path() -> None:
 
 
 def test_own_path_csv_and_legacy_module_describe_the_same_poses() -> None:
+    from rapidgen.sim.painting import load_painting_path
+
     csv_path = load_path(EXAMPLES / "own_path" / "side_panel.csv")
-    mod_path = load_path(EXAMPLES / "own_path" / "SidePanel.mod")
+    # The program also approaches, retracts and goes home: its 48 painting targets are the
+    # moves from pRow1_01 to pRow3_16.
+    mod_path, tool, _ = load_painting_path(str(EXAMPLES / "own_path" / "SidePanel.mod"),
+                                           ["pRow1_01"], ["pRow3_16"])
+    assert tool is not None and tool[0] == "tMyGun"
     assert len(csv_path) == len(mod_path) == 48
     np.testing.assert_allclose(mod_path.p, csv_path.p, atol=2e-4)  # 0.2 mm: 4 decimals taught
     dots = np.abs(np.sum(mod_path.q * csv_path.q, axis=1))

@@ -143,5 +143,5 @@ def test_json_syntax_errors_have_a_position(tmp_path: Path) -> None:
         load_model(f)
     text = exc.value.format()
     assert text.startswith(f"{f}:3:13: error: model file is not valid JSON")
-    with pytest.raises(UserError, match="cannot read model file"):
+    with pytest.raises(UserError, match="model file does not exist"):
         load_model(tmp_path / "missing.json")

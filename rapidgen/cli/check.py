@@ -12,11 +12,9 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
-
 from rapidinterp.checker import check_sources
 
-from rapidgen.errors import UserError
+from rapidgen.fileio import read_text_file
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -27,14 +25,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _read(path: str) -> str:
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as exc:
-        raise UserError(f"cannot read {path}: {exc.strerror}") from None
-    try:
-        return raw.decode("utf-8")
-    except UnicodeDecodeError:
-        return raw.decode("latin-1")
+    return read_text_file(path, "RAPID module", latin1_fallback=True)
 
 
 def run(args: argparse.Namespace) -> int:

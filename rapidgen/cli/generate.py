@@ -13,13 +13,16 @@ what the modules contain and why.
 from __future__ import annotations
 
 import argparse
+from collections import Counter
 from pathlib import Path
+from typing import Any
 
-from rapidgen.errors import UserError
-from rapidgen.fileio import atomic_write_files
+from rapidgen.cli.fit import add_painting_arguments
+from rapidgen.errors import SourcePos, UserError
+from rapidgen.fileio import atomic_write_files, check_output_dir
 from rapidgen.fit.modelfile import load_model
 from rapidgen.paths.cardoor import car_door_path
-from rapidgen.paths.load import load_path
+from rapidgen.paths.load import RAPID_SUFFIXES, load_path
 from rapidgen.paths.taskpath import TaskPath
 from rapidgen.rapid import codegen
 from rapidgen.rapid.formatting import sanitise_identifier
@@ -37,12 +40,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--baked", action="store_true",
                         help="compute every target's orientation offline: the program calls "
                              "no function per target")
-    parser.add_argument("--speed", default="v500", metavar="SPEEDDATA",
-                        help="speed of the painting moves: a predefined speeddata (default "
-                             "v500) or a TCP speed in mm/s such as 257")
-    parser.add_argument("--zone", default="z10", metavar="ZONEDATA",
-                        help="predefined zonedata between targets (default z10; the last "
-                             "target is always fine)")
+    parser.add_argument("--speed", default=None, metavar="SPEEDDATA",
+                        help="speed of the painting moves: a predefined speeddata, a TCP "
+                             "speed in mm/s such as 257, a literal [200,500,5000,1000] or the "
+                             "path module's own speeddata (default: the module's painting "
+                             "speed, else v500)")
+    parser.add_argument("--zone", default=None, metavar="ZONEDATA",
+                        help="zonedata between targets: predefined or the path module's own "
+                             "(default: the module's, else z10; the last target is fine)")
+    add_painting_arguments(parser)
     parser.add_argument("--name", metavar="NAME",
                         help="program module name (default: made from the path file's name)")
     parser.add_argument("--module-name", default="Redundancy", metavar="NAME",
@@ -68,12 +74,64 @@ def _program_name(args: argparse.Namespace, path: TaskPath) -> str:
                                max_length=codegen.MAX_PROGRAM_NAME)
 
 
+def _module_setup(args: argparse.Namespace) -> tuple[TaskPath, dict[str, str | None], str]:
+    """The painting path of a RAPID module and the data of its painting moves that the
+    generated program keeps: tool, work object, speed and zone (names and literals)."""
+    from rapidgen.paths.rapidmodule import read_program
+    from rapidgen.sim.painting import painting_moves, read_sources
+
+    program = read_program(read_sources([args.path]))
+    sel = painting_moves(program, args.paint_from, args.paint_to, args.gun)
+    moves = [m for m in sel.moves(program) if m.owner is not None]
+    path = program.painting_path(moves, Path(args.path).stem)
+    setup: dict[str, str | None] = {}
+
+    def one(attr: str) -> str | None:
+        vals = {getattr(m, attr) for m in moves}
+        if attr in ("tool", "wobj") and len({(v or "").upper() for v in vals}) > 1:
+            kind = "tools" if attr == "tool" else "work objects"
+            raise UserError(f"the painting moves use several {kind} "
+                            f"({', '.join(sorted(str(v) for v in vals))}); rapidgen generates "
+                            "a program for one", SourcePos(args.path))
+        # Speed and zone: what most painting moves use (the first is reached with MoveJ and
+        # the last with fine in the generated program anyway).
+        counts = Counter(getattr(m, attr) for m in (moves[1:] or moves))
+        return counts.most_common(1)[0][0] if counts else None
+
+    tool, wobj, speed, zone = one("tool"), one("wobj"), one("speed"), one("zone")
+    if tool is not None and tool.upper() != "TOOL0":
+        setup["tool_name"], setup["tooldata"] = tool, program.decl_text(tool)
+    if wobj is not None and wobj.upper() != "WOBJ0":
+        setup["wobj_name"], setup["wobjdata"] = wobj, program.decl_text(wobj)
+    for attr, value, given in (("speed", speed, args.speed), ("zone", zone, args.zone)):
+        name = given if given is not None else value
+        if name is None:
+            continue
+        literal = program.decl_text(name) if program.decl(name) is not None else None
+        if given is None and literal is None and name.lower() not in (
+                codegen.PREDEFINED_SPEEDS if attr == "speed" else codegen.PREDEFINED_ZONES):
+            continue  # an expression rapidgen cannot carry over: the default applies
+        setup[attr] = name
+        setup[f"{attr}_literal"] = literal
+    return path, setup, sel.how
+
+
 def run(args: argparse.Namespace) -> int:
     """Generate the modules and write them; prints one line per file written."""
+    out = Path(args.output)
+    check_output_dir(out)
     model = load_model(args.model)
     path: TaskPath | None = None
+    setup: dict[str, str | None] = {}
     if args.path is not None:
-        path = load_path(args.path)
+        if Path(args.path).suffix.lower() in RAPID_SUFFIXES:
+            path, setup, how = _module_setup(args)
+            print(f"painting targets: {len(path)}, {how}")
+        else:
+            if args.paint_from or args.paint_to or args.gun:
+                raise UserError("--paint-from, --paint-to and --gun select moves of a RAPID "
+                                "program", SourcePos(args.path))
+            path = load_path(args.path)
     elif args.car_door:
         path = car_door_path()
     if path is None and (args.baked or args.name is not None):
@@ -81,15 +139,46 @@ def run(args: argparse.Namespace) -> int:
                         "or --car-door")
     options = None
     if path is not None:
+        kw: dict[str, Any] = {k: v for k, v in setup.items() if v is not None}
+        kw.setdefault("speed", args.speed or "v500")
+        kw.setdefault("zone", args.zone or "z10")
         options = codegen.ProgramOptions(
-            name=_program_name(args, path), speed=args.speed, zone=args.zone, baked=args.baked,
-            max_targets_per_module=args.max_targets)
+            name=_program_name(args, path), baked=args.baked,
+            max_targets_per_module=args.max_targets, **kw)
+        for key in ("tool_name", "wobj_name", "speed", "zone"):
+            if key in setup:
+                print(f"kept from {args.path}: {key.replace('_name', '')} {setup[key]}")
     names = codegen.RedundancyNames(module=args.module_name)
     modules = codegen.generate(model, str(args.model), path, options, names, errno=args.errno)
-    out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"{out}: not a directory")
-    atomic_write_files({out / m.filename: m.text for m in modules})
+    files = {out / m.filename: m.text for m in modules}
+    stale = _stale_modules(out, modules)
+    atomic_write_files(files)
+    for f in stale:
+        f.unlink(missing_ok=True)
     for m in modules:
         print(out / m.filename)
+    for f in stale:
+        print(f"removed {f} (a data module of an earlier, longer run of this program)")
     return 0
+
+
+def _stale_modules(out: Path, modules: list[codegen.GeneratedModule]) -> list[Path]:
+    """Split data modules ``<Name>_<k>.mod`` left in ``out`` by an earlier rapidgen run of the
+    same program that this run does not write (they would be loaded with stale targets)."""
+    import re
+
+    if not out.is_dir() or len(modules) < 2:
+        return []
+    prog = modules[1].name
+    written = {m.filename.lower() for m in modules}
+    pattern = re.compile(rf"{re.escape(prog)}_\d+\.mod", re.IGNORECASE)
+    stale = []
+    for f in out.iterdir():
+        if pattern.fullmatch(f.name) and f.name.lower() not in written and f.is_file():
+            try:
+                head = f.read_text(encoding="utf-8", errors="replace")[:2000]
+            except OSError:
+                continue
+            if "Generated by rapidgen" in head and f"painting program {prog}" in head:
+                stale.append(f)
+    return sorted(stale)

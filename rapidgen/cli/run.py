@@ -11,12 +11,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-from rapidinterp.api import load_files
+from rapidinterp.api import load_sources
 from rapidinterp.controller import Controller
-from rapidinterp.errors import RapidError
+from rapidinterp.errors import RapidError, StepBudgetExceeded
 from rapidinterp.evaluator import DEFAULT_STEP_BUDGET
 
 from rapidgen.errors import SourcePos, UserError
+from rapidgen.fileio import check_output_file, read_text_file, same_file
 from rapidgen.sim.controller import IRB140Controller
 
 
@@ -65,16 +66,46 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(line + "\n")
         sys.stdout.flush()
 
+    if args.log is not None:
+        check_output_file(args.log, "joint log")
+        for f in args.files:
+            if same_file(f, args.log):
+                raise UserError(f"--log {args.log} is the same file as the module {f}: it "
+                                "would overwrite the program")
+    sources = {f: read_text_file(f, "RAPID module", latin1_fallback=True) for f in args.files}
+    prog = None
     try:
-        prog = load_files(args.files, controller=controller, output=out,
-                          step_budget=args.max_steps)
+        prog = load_sources(sources, controller=controller, output=out,
+                            step_budget=args.max_steps)
         result = prog.run(args.entry)
     except RapidError as exc:
         sys.stdout.flush()
-        sys.stderr.write(exc.format() + "\n")
+        # What the program wrote to the event log before the error comes first: RedTarget's
+        # diagnostic of a target outside the domain is written just before it raises.
+        if prog is not None:
+            _print_events(prog.runtime.events)
+        sys.stderr.write(_cli_words(exc, args) + "\n")
         return 1
-    for level, header, lines, pos in result.events:
-        text = " | ".join(lines)
-        sys.stderr.write(f"{pos}: ErrWrite {level}: {header}: {text}\n")
+    _print_events(result.events)
     _write_log(args, controller)
     return 0
+
+
+def _print_events(events: list[tuple[str, str, list[str], object]]) -> None:
+    for level, header, lines, pos in events:
+        text = " | ".join(lines)
+        sys.stderr.write(f"{pos}: ErrWrite {level}: {header}: {text}\n")
+
+
+def _cli_words(exc: RapidError, args: argparse.Namespace) -> str:
+    """The interpreter's message in the command line's words (``--max-steps``, not the API's
+    ``step_budget=``), positioned at least at the entry routine's file."""
+    if isinstance(exc, StepBudgetExceeded):
+        pos = (SourcePos(exc.pos.file, exc.pos.line, exc.pos.column, exc.pos.source_line())
+               if exc.pos is not None else SourcePos(args.files[0]))
+        return UserError(
+            f"step budget exhausted: the program did not end within --max-steps "
+            f"{args.max_steps} loop iterations and calls (from PROC {args.entry}; an endless "
+            "loop, or a GOTO back to a label with no way out?); raise --max-steps if it is "
+            "meant to run that long", pos).format()
+    return exc.format()

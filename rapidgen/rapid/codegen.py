@@ -545,16 +545,37 @@ class ProgramOptions:
     tool_name: str = "tSprayGun"
     wobj_name: str = "wobjPaint"
     max_targets_per_module: int = DEFAULT_MAX_TARGETS_PER_MODULE
+    #: The user's own data, kept as declarations in the program: a tooldata literal (must be
+    #: the model's tool), a wobjdata literal (the robtargets are written in its object frame),
+    #: and the literals of a named speeddata / zonedata (``speed``/``zone`` name them).
+    tooldata: str | None = None
+    wobjdata: str | None = None
+    speed_literal: str | None = None
+    zone_literal: str | None = None
 
     def checked(self, path_name: str) -> ProgramOptions:
         """Validated options, with the program name made from the path's name if not given."""
-        if self.speed not in PREDEFINED_SPEEDS and custom_speed(self.speed) is None:
+        import dataclasses
+
+        speed, zone = self.speed, self.zone
+        # RAPID names are case-insensitive: V500 is v500.
+        if speed.lower() in PREDEFINED_SPEEDS:
+            speed = speed.lower()
+        if zone.lower() in PREDEFINED_ZONES:
+            zone = zone.lower()
+        if (speed not in PREDEFINED_SPEEDS and custom_speed(speed) is None
+                and self.speed_literal is None and speeddata_literal(speed) is None):
             raise UserError(f"speed {self.speed!r} is neither a TCP speed in mm/s (0 < v <= "
-                            f"{MAX_CUSTOM_SPEED:g}) nor a predefined speeddata: "
-                            f"{', '.join(PREDEFINED_SPEEDS)}")
-        if self.zone not in PREDEFINED_ZONES:
-            raise UserError(f"zone {self.zone!r} is not a predefined zonedata; use one of "
-                            f"{', '.join(PREDEFINED_ZONES)}")
+                            f"{MAX_CUSTOM_SPEED:g}), a speeddata literal [v_tcp,v_ori,v_leax,"
+                            f"v_reax], the path module's own speeddata, nor a predefined "
+                            f"speeddata: {', '.join(PREDEFINED_SPEEDS)}")
+        if zone not in PREDEFINED_ZONES and self.zone_literal is None:
+            raise UserError(f"zone {self.zone!r} is neither the path module's own zonedata "
+                            f"nor a predefined zonedata: {', '.join(PREDEFINED_ZONES)}")
+        if self.speed_literal is not None:
+            check_identifier(speed, "speeddata name")
+        if self.zone_literal is not None:
+            check_identifier(zone, "zonedata name")
         if not (1 <= self.max_targets_per_module <= 100000):
             raise UserError(f"max targets per module {self.max_targets_per_module}: give 1..100000")
         if self.name is not None:
@@ -567,8 +588,7 @@ class ProgramOptions:
             name = sanitise_identifier(path_name, "path name", max_length=MAX_PROGRAM_NAME)
         check_identifier(self.tool_name, "tooldata name")
         check_identifier(self.wobj_name, "wobjdata name")
-        return ProgramOptions(name, self.speed, self.zone, self.baked, self.tool_name,
-                              self.wobj_name, self.max_targets_per_module)
+        return dataclasses.replace(self, name=name, speed=speed, zone=zone)
 
 
 #: Longest program name: leaves room for the suffixes of the names made from it.
@@ -585,6 +605,25 @@ def custom_speed(text: str) -> float | None:
     except ValueError:
         return None
     return v if math.isfinite(v) and 0.0 < v <= MAX_CUSTOM_SPEED else None
+
+
+def speeddata_literal(text: str) -> list[float] | None:
+    """The four numbers of a speeddata literal ``[v_tcp, v_ori, v_leax, v_reax]`` (mm/s,
+    deg/s), or None when ``text`` is not one; a literal with bad values is a UserError."""
+    t = text.strip()
+    if not (t.startswith("[") and t.endswith("]")):
+        return None
+    try:
+        vals = [float(x) for x in t[1:-1].split(",")]
+    except ValueError:
+        raise UserError(f"speeddata {text!r}: give four numbers [v_tcp,v_ori,v_leax,v_reax]"
+                        ) from None
+    if len(vals) != 4 or not all(math.isfinite(v) and v > 0 for v in vals):
+        raise UserError(f"speeddata {text!r}: give four positive numbers "
+                        "[v_tcp,v_ori,v_leax,v_reax] (mm/s, deg/s, mm/s, deg/s)")
+    if vals[0] > MAX_CUSTOM_SPEED:
+        raise UserError(f"speeddata {text!r}: v_tcp above {MAX_CUSTOM_SPEED:g} mm/s")
+    return vals
 
 
 @dataclass(frozen=True)
@@ -627,6 +666,19 @@ def render_program(model: Model, path: TaskPath, source: str = "<model>",
         raise UserError(f"path {path.name!r} has no targets")
     tool = _parse_tool(model, source)
     wobj = _parse_wobj(model, source)
+    if opts.tooldata is not None:
+        own = parse_tooldata(opts.tooldata, source=f"tool {opts.tool_name}")
+        d = float(np.linalg.norm(own.tframe[:3, 3] - tool.tframe[:3, 3])) * 1000.0
+        cosang = abs(float(np.dot(quaternion_from_matrix(own.tframe[:3, :3]),
+                                  quaternion_from_matrix(tool.tframe[:3, :3]))))
+        ang = math.degrees(2 * math.acos(min(1.0, cosang)))
+        if d > TOOL_TOL_MM or ang > TOOL_TOL_DEG:
+            raise UserError(f"the path's tool {opts.tool_name} is not the tool the model was "
+                            f"fitted for (TCP {d:.1f} mm, {ang:.1f} deg apart): fit the model "
+                            "for this tool")
+        tool = own
+    if opts.wobjdata is not None:
+        wobj = parse_wobjdata(opts.wobjdata, source=f"work object {opts.wobj_name}")
     robot = robot or load_robot(model.robot_file)
     T_base = path.matrices()
     cfx = model.branch.get("cfx")
@@ -656,13 +708,29 @@ def render_program(model: Model, path: TaskPath, source: str = "<model>",
                                  targets=piece, first=k == 0, last=k == len(pieces) - 1))
     # A speed given in mm/s becomes the program's own speeddata, with the orientation and
     # external-axis speeds of RobotWare's predefined speeddata (v500 = [500, 500, 5000, 1000]).
-    v_custom = custom_speed(opts.speed) if opts.speed not in PREDEFINED_SPEEDS else None
-    speed_name = f"v{prog}" if v_custom is not None else opts.speed
-    speed_decl = (f"CONST speeddata {speed_name} := [{format_num(v_custom, 'speed')},500,5000,"
-                  f"1000];" if v_custom is not None else None)
+    v_custom = None
+    speed_decl = None
+    speed_name = opts.speed
+    literal = speeddata_literal(opts.speed) if opts.speed_literal is None else None
+    if opts.speed_literal is not None:
+        speed_decl = f"CONST speeddata {speed_name} := {opts.speed_literal};"
+    elif literal is not None:
+        speed_name = f"v{prog}"
+        speed_decl = (f"CONST speeddata {speed_name} := "
+                      f"[{','.join(format_num(v, 'speed') for v in literal)}];")
+    elif opts.speed not in PREDEFINED_SPEEDS:
+        v_custom = custom_speed(opts.speed)
+        speed_name = f"v{prog}"
+        speed_decl = (f"CONST speeddata {speed_name} := [{format_num(v_custom, 'speed')},500,"
+                      "5000,1000];")
+    if opts.zone_literal is not None:
+        zone_decl = f"CONST zonedata {opts.zone} := {opts.zone_literal};"
+        speed_decl = zone_decl if speed_decl is None else f"{speed_decl}\n    {zone_decl}"
     all_names = [prog, opts.tool_name, opts.wobj_name, "main"]
-    if v_custom is not None:
+    if speed_decl is not None and opts.speed not in PREDEFINED_SPEEDS:
         all_names.append(speed_name)
+    if opts.zone_literal is not None:
+        all_names.append(opts.zone)
     for seg in segments:
         if not single:
             all_names.append(seg.module)
@@ -698,8 +766,10 @@ def render_program(model: Model, path: TaskPath, source: str = "<model>",
         **ctx_common,
         "module": prog,
         "header": [_ascii(x) for x in header],
-        "tooldata": tooldata_literal(tool),
-        "wobjdata": wobjdata_literal(wobj),
+        "tooldata": (" ".join(opts.tooldata.split()) if opts.tooldata is not None
+                     else tooldata_literal(tool)),
+        "wobjdata": (" ".join(opts.wobjdata.split()) if opts.wobjdata is not None
+                     else wobjdata_literal(wobj)),
         "speed_decl": speed_decl,
         "segments": seg_ctx,
         "single": single,

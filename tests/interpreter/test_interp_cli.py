@@ -88,7 +88,7 @@ def test_check_syntax_only_ignores_missing_names_and_reports_every_file(
 
 def test_check_missing_file(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["check", "/nonexistent/x.mod"]) == 1
-    assert "cannot read /nonexistent/x.mod" in capsys.readouterr().err
+    assert "/nonexistent/x.mod: error: the RAPID module does not exist" in capsys.readouterr().err
 
 
 def test_check_reports_the_first_error_of_every_routine(
