@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-
 #: Characters of a source line shown under a message; longer lines are cut around the column.
 SOURCE_WINDOW = 160
 

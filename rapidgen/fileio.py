@@ -21,7 +21,7 @@ import shutil
 import stat
 import tempfile
 from collections.abc import Iterator, Mapping
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from pathlib import Path
 
 from rapidgen.errors import SourcePos, UserError
@@ -172,10 +172,8 @@ def atomic_write_files(files: Mapping[Path, str | bytes]) -> None:
         for tmp_path, _ in staged:
             tmp_path.unlink(missing_ok=True)
         for d in sorted(made_dirs, key=lambda p: len(p.parts), reverse=True):
-            try:
+            with suppress(OSError):
                 d.rmdir()
-            except OSError:
-                pass
 
 
 @contextmanager

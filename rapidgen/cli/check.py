@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+
 from rapidinterp.checker import check_sources
 
 from rapidgen.fileio import read_text_file

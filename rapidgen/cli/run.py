@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 
 from rapidinterp.api import load_sources
 from rapidinterp.controller import Controller
@@ -91,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _print_events(events: list[tuple[str, str, list[str], object]]) -> None:
+def _print_events(events: Sequence[tuple[str, str, list[str], object]]) -> None:
     for level, header, lines, pos in events:
         text = " | ".join(lines)
         sys.stderr.write(f"{pos}: ErrWrite {level}: {header}: {text}\n")

@@ -15,6 +15,7 @@ import argparse
 from pathlib import Path
 
 from rapidgen.cli.common import summary_table
+from rapidgen.cli.fit import add_painting_arguments
 from rapidgen.sim.programs import run_simulation
 
 
@@ -30,6 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="interpolation period in ms (default 4, the controller's)")
     parser.add_argument("--speed", type=float, default=250.0, metavar="MM_S",
                         help="TCP speed in mm/s for a path without times (default 250)")
+    add_painting_arguments(parser)
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--log", metavar="JOINTS.csv",
                        help="an existing joint log of the program run ('rapidgen run --log') "
@@ -42,7 +44,9 @@ def run(args: argparse.Namespace) -> int:
     """Run ``rapidgen simulate``; prints the summary table and the files written."""
     out = Path(args.output)
     report = run_simulation(args.model, args.path, out, args.dt, args.speed, args.log,
-                            execute=not args.no_execute)
+                            execute=not args.no_execute, paint_from=args.paint_from,
+                            paint_to=args.paint_to, gun=args.gun)
+    print(f"path: {report['painting']}")
     rows = report["rows"]
     assert isinstance(rows, list)
     print(summary_table(rows, "rapidgen simulate: phi = 0 vs fit vs maximum"))

@@ -196,7 +196,7 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
 
     source = path.source if path.source not in (None, "built-in") else None
     coarse = reference.choose_family(task, s_path, source=source,
-                                     **({"branches": branches} if branches else {}))
+                                     branches=branches or tuple(range(8)))
     _check_reachable(task, path, coarse)
     s_dense = reference.densify(s_path, DENSIFY)
     fam = reference.follow_family(task, s_dense, coarse.cfx, coarse.seed_index * DENSIFY,

@@ -17,6 +17,25 @@ from rapidgen.paths.taskpath import QUAT_NORM_TOL, TaskPath
 _REQUIRED = ("x", "y", "z", "q1", "q2", "q3", "q4")
 
 
+#: Largest |x|, |y|, |z| accepted (mm): 1 km, far beyond any robot, far below an overflow.
+MAX_POSITION_MM = 1e6
+
+
+def _delimiter(header: str) -> str:
+    """The field separator of a path CSV, told from its header: ',', ';' or a tab."""
+    if "," in header:
+        return ","
+    for d in (";", "\t"):
+        if d in header:
+            return d
+    return ","
+
+
+def _to_commas(line: str, delim: str) -> str:
+    """A ';'- or tab-separated line as comma-separated, decimal commas as points."""
+    return ",".join(f.strip().replace(",", ".") for f in line.split(delim))
+
+
 def _pos(file: str, line_no: int, col: int, line: str) -> SourcePos:
     return SourcePos(file, line_no, col, line)
 
@@ -31,6 +50,11 @@ def parse_path_csv(text: str, file: str = "<path>") -> TaskPath:
         raise UserError("empty path file: expected a header x,y,z,q1,q2,q3,q4[,t]",
                         SourcePos(file, 1, 1, lines[0] if lines else ""))
     header_line = lines[0]
+    delim = _delimiter(header_line)
+    if delim != ",":
+        # A European spreadsheet's export: ';' (decimal commas) or tabs between fields.
+        lines = [_to_commas(ln, delim) for ln in lines]
+        header_line = lines[0]
     header = [h.strip().lower() for h in next(csv.reader([header_line]))]
     missing = [c for c in _REQUIRED if c not in header]
     if missing:
@@ -63,6 +87,13 @@ def parse_path_csv(text: str, file: str = "<path>") -> TaskPath:
                                 _pos(file, idx, col + lead, line)) from None
             if not math.isfinite(v):
                 raise UserError(f"column '{name}': {stripped} is not a finite number",
+                                _pos(file, idx, col + lead, line))
+            if name in ("x", "y", "z") and abs(v) > MAX_POSITION_MM:
+                raise UserError(f"column '{name}': {stripped} mm is {abs(v) / 1e6:.3g} km from "
+                                "the robot base: positions are in mm",
+                                _pos(file, idx, col + lead, line))
+            if name == "t" and abs(v) > 1e9:
+                raise UserError(f"column 't': {stripped} s is not a time along a path",
                                 _pos(file, idx, col + lead, line))
             values.append(v)
             col += len(raw) + 1

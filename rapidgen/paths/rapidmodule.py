@@ -52,24 +52,29 @@ UNSUPPORTED_MOTION = ("SEARCHL", "SEARCHJ", "SEARCHC", "MOVELREL", "CSSDEACTMOVE
 
 #: RAPID instructions that do not move the robot (RAPID reference manual, instructions): a
 #: call to one of these is not a missing procedure.
-NON_MOTION = frozenset("""
-    ACCSET ACTUNIT ADD BITCLEAR BITSET BOOKERRNO BREAK CALLBYVAR CANCELLOAD CIRPATHMODE CLEAR
-    CLEARIOBUFF CLEARPATH CLOSE CLOSEDIR CONFJ CONFL CONNECT CORRCLEAR CORRCON CORRDISCON
-    CORRWRITE DEACTUNIT DECR EOFFSOFF EOFFSON EOFFSSET ERRLOG ERRRAISE ERRWRITE EXITCYCLE
-    GETDATAVAL GRIPLOAD IDELETE IDISABLE IENABLE INCR INVERTDO IODISABLE IOENABLE ISIGNALAI
-    ISIGNALAO ISIGNALDI ISIGNALDO ISIGNALGI ISIGNALGO ISLEEP ITIMER IWATCH LOAD MOTIONSUP
-    OPEN OPENDIR PATHACCLIM PATHRESOL PDISPOFF PDISPON PDISPSET PULSEDO RAISETOUSER READANYBIN
-    RESET RESTOPATH REWIND SAVE SETAO SETDATASEARCH SETDATAVAL SETDO SETGO SET SINGAREA
-    SOFTACT SOFTDEACT SPCCON SPCDISCON SPCDUMP SPCREAD SPCWRITE SPYSTART SPYSTOP STARTLOAD
-    STARTMOVE STARTMOVERETRY STEPBWDPATH STOP STOPMOVE STOPMOVERESET STOREPATH SYNCMOVEOFF
-    SYNCMOVEON SYNCMOVEUNDO SYSTEMSTOPACTION TESTSIGNDEFINE TESTSIGNRESET TEXTTABGET
-    TPERASE TPREADFK TPREADNUM TPSHOW TPWRITE TRIGGC TRIGGCHECKIO TRIGGEQUIP TRIGGINT TRIGGIO
-    TRIGGRAMPAO TRIGGSPEED TRIGGSTOPPROC TUNERESET TUNESERVO UILISTVIEW UIMSGBOX UISHOW
-    UNLOAD VELSET WAITAI WAITAO WAITDI WAITDO WAITGI WAITGO WAITLOAD WAITSYNCTASK WAITTIME
-    WAITTESTANDSET WAITUNTIL WAITWOBJ WARMSTART WORLDACCLIM WRITE WRITEANYBIN WRITEBIN
-    WRITECFGDATA WRITESTRBIN WZBOXDEF WZCYLDEF WZDISABLE WZDOSET WZENABLE WZFREE WZHOMEJOINTDEF
-    WZLIMJOINTDEF WZLIMSUP WZSPHDEF EXIT RETURN
-""".split())
+NON_MOTION = frozenset([
+    "ACCSET", "ACTUNIT", "ADD", "BITCLEAR", "BITSET", "BOOKERRNO", "BREAK", "CALLBYVAR",
+    "CANCELLOAD", "CIRPATHMODE", "CLEAR", "CLEARIOBUFF", "CLEARPATH", "CLOSE", "CLOSEDIR",
+    "CONFJ", "CONFL", "CONNECT", "CORRCLEAR", "CORRCON", "CORRDISCON", "CORRWRITE",
+    "DEACTUNIT", "DECR", "EOFFSOFF", "EOFFSON", "EOFFSSET", "ERRLOG", "ERRRAISE", "ERRWRITE",
+    "EXITCYCLE", "GETDATAVAL", "GRIPLOAD", "IDELETE", "IDISABLE", "IENABLE", "INCR",
+    "INVERTDO", "IODISABLE", "IOENABLE", "ISIGNALAI", "ISIGNALAO", "ISIGNALDI", "ISIGNALDO",
+    "ISIGNALGI", "ISIGNALGO", "ISLEEP", "ITIMER", "IWATCH", "LOAD", "MOTIONSUP", "OPEN",
+    "OPENDIR", "PATHACCLIM", "PATHRESOL", "PDISPOFF", "PDISPON", "PDISPSET", "PULSEDO",
+    "RAISETOUSER", "READANYBIN", "RESET", "RESTOPATH", "REWIND", "SAVE", "SETAO",
+    "SETDATASEARCH", "SETDATAVAL", "SETDO", "SETGO", "SET", "SINGAREA", "SOFTACT", "SOFTDEACT",
+    "SPCCON", "SPCDISCON", "SPCDUMP", "SPCREAD", "SPCWRITE", "SPYSTART", "SPYSTOP",
+    "STARTLOAD", "STARTMOVE", "STARTMOVERETRY", "STEPBWDPATH", "STOP", "STOPMOVE",
+    "STOPMOVERESET", "STOREPATH", "SYNCMOVEOFF", "SYNCMOVEON", "SYNCMOVEUNDO",
+    "SYSTEMSTOPACTION", "TESTSIGNDEFINE", "TESTSIGNRESET", "TEXTTABGET", "TPERASE", "TPREADFK",
+    "TPREADNUM", "TPSHOW", "TPWRITE", "TRIGGC", "TRIGGCHECKIO", "TRIGGEQUIP", "TRIGGINT",
+    "TRIGGIO", "TRIGGRAMPAO", "TRIGGSPEED", "TRIGGSTOPPROC", "TUNERESET", "TUNESERVO",
+    "UILISTVIEW", "UIMSGBOX", "UISHOW", "UNLOAD", "VELSET", "WAITAI", "WAITAO", "WAITDI",
+    "WAITDO", "WAITGI", "WAITGO", "WAITLOAD", "WAITSYNCTASK", "WAITTIME", "WAITTESTANDSET",
+    "WAITUNTIL", "WAITWOBJ", "WARMSTART", "WORLDACCLIM", "WRITE", "WRITEANYBIN", "WRITEBIN",
+    "WRITECFGDATA", "WRITESTRBIN", "WZBOXDEF", "WZCYLDEF", "WZDISABLE", "WZDOSET", "WZENABLE",
+    "WZFREE", "WZHOMEJOINTDEF", "WZLIMJOINTDEF", "WZLIMSUP", "WZSPHDEF", "EXIT", "RETURN",
+])
 
 
 def source_pos(pos: object) -> SourcePos:
@@ -184,10 +189,10 @@ class _Reader:
         if depth > 50:
             raise self.fail(e, "constant definitions refer to each other in a circle")
         if isinstance(e, n.NumLit):
-            v = float(e.value)
-            if not np.isfinite(v) or abs(v) > 3.4e38:
+            num = float(e.value)
+            if not np.isfinite(num) or abs(num) > 3.4e38:
                 raise self.fail(e, f"{e.text} is out of range of RAPID's num")
-            return v
+            return num
         if isinstance(e, n.BoolLit | n.StrLit):
             return e.value
         if isinstance(e, n.UnOp) and e.op in ("-", "+"):
@@ -285,7 +290,7 @@ class _Reader:
             return None
         if not (isinstance(v, list) and len(v) == 4 and all(isinstance(c, float) for c in v)):
             return None
-        a, b, c, d = (int(round(float(x))) for x in v)
+        a, b, c, d = (round(float(x)) for x in v)
         return a, b, c, d
 
     def robtarget(self, node: Any, name: str) -> tuple[FloatArray, FloatArray]:
@@ -435,7 +440,7 @@ class _Walker:
                     if key in stack:
                         continue  # recursion: its moves are already on the path once
                     r = self.reader.routines[key]
-                    self.walk(r.body, r.name, stack + (key,))
+                    self.walk(r.body, r.name, (*stack, key))
                 elif key not in NON_MOTION and not _is_builtin(key):
                     raise self.reader.fail(
                         st, f"procedure '{st.name}' is not defined in the module(s) given, so "

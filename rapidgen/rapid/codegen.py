@@ -720,6 +720,7 @@ def render_program(model: Model, path: TaskPath, source: str = "<model>",
                       f"[{','.join(format_num(v, 'speed') for v in literal)}];")
     elif opts.speed not in PREDEFINED_SPEEDS:
         v_custom = custom_speed(opts.speed)
+        assert v_custom is not None  # checked() accepted it
         speed_name = f"v{prog}"
         speed_decl = (f"CONST speeddata {speed_name} := [{format_num(v_custom, 'speed')},500,"
                       "5000,1000];")

@@ -26,6 +26,7 @@ Units: RAPID's (mm, quaternions scalar first) in the text; m inside.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -204,7 +205,8 @@ def rewrite_program(program: Program, painting: list[Move], model: Model, robot:
         if not (isinstance(node, n.Aggregate) and len(node.items) == 4):
             raise _refuse_at(m, f"robtarget {m.owner.name} is not written as "
                                 "[[x,y,z],[q1,q2,q3,q4],conf,extax]")
-        rot_node, conf_node = node.items[1], node.items[2]
+        rot_node: Any = node.items[1]
+        conf_node: Any = node.items[2]
         if not _numbers(conf_node, 4) or (not online and not _numbers(rot_node, 4)):
             raise _refuse_at(m, f"the orient and confdata of robtarget {m.owner.name} are "
                                 "not written out as numbers, so rapidgen cannot rewrite them "
@@ -221,7 +223,7 @@ def rewrite_program(program: Program, painting: list[Move], model: Model, robot:
             if np.max(np.abs(old_vals - q_out)) > 5e-7:
                 edit(file, rot_node.pos, new_rot, f"orient of {m.owner.name}")
         new_conf = "[" + ",".join(format_int(int(v), "confdata") for v in c) + "]"
-        old_conf = [int(round(_num_value(x))) for x in conf_node.items]
+        old_conf = [round(_num_value(x)) for x in conf_node.items]
         if old_conf != [int(v) for v in c]:
             edit(file, conf_node.pos, new_conf, f"confdata of {m.owner.name}")
 
@@ -239,7 +241,7 @@ def rewrite_program(program: Program, painting: list[Move], model: Model, robot:
     texts = dict(program.sources)
     for file, items in edits.items():
         items.sort(key=lambda e: e[0])
-        for (a0, b0, *_), (a1, *_) in zip(items, items[1:], strict=False):
+        for (_, b0, *_), (a1, *_) in itertools.pairwise(items):
             if a1 < b0:
                 raise UserError("two edits overlap in the source (a robtarget literal inside a "
                                 "painting move's argument used twice)", SourcePos(file))

@@ -4,7 +4,8 @@ A model is *unusable* (fit exits non-zero unless ``--force``) when any of these 
 
 - ``generate`` would refuse the path it was fitted on: a target outside the domain, or no
   in-range arm configuration continuing the previous target with the fitted phi
-  (:func:`rapidgen.rapid.codegen.rewrite_poses`, :func:`~rapidgen.rapid.codegen.plan_configurations`);
+  (:func:`~rapidgen.rapid.codegen.rewrite_poses`,
+  :func:`~rapidgen.rapid.codegen.plan_configurations`);
 - the fit's phi puts an axis out of range at a path point;
 - the fit keeps on average less than :data:`MIN_MEAN_W_RATIO` of the criterion W the optimum
   reaches along the path (W(phi_fit) / W(phi*), DESIGN.md: judge a fit by what it loses);

@@ -11,6 +11,7 @@ import csv
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -56,7 +57,7 @@ def read_joint_log(file: Path) -> dict[str, FloatArray]:
 
 def generate_program(model_file: str | Path, path_file: str | Path | None, out_dir: Path,
                      speed: str = "v500", zone: str = "z10", baked: bool = False,
-                     name: str | None = None) -> list[Path]:
+                     name: str | None = None, path: Any = None) -> list[Path]:
     """Write the redundancy module and the painting program for a path into ``out_dir``.
 
     The built-in car door when ``path_file`` is None. Returns the files written (atomically).
@@ -68,7 +69,8 @@ def generate_program(model_file: str | Path, path_file: str | Path | None, out_d
     from rapidgen.rapid import codegen
 
     model = load_model(model_file)
-    path = load_path(path_file) if path_file is not None else car_door_path()
+    if path is None:
+        path = load_path(path_file) if path_file is not None else car_door_path()
     if name is None and path_file is None:
         name = "CarDoor"
     options = codegen.ProgramOptions(name=name, speed=speed, zone=zone, baked=baked)
@@ -79,8 +81,8 @@ def generate_program(model_file: str | Path, path_file: str | Path | None, out_d
 
 
 def execute_program(model_file: str | Path, path_file: str | Path | None, out_dir: Path,
-                    quiet: bool = True, speed: str = "v500", zone: str = "z10"
-                    ) -> tuple[dict[str, FloatArray], list[str]]:
+                    quiet: bool = True, speed: str = "v500", zone: str = "z10",
+                    path: Any = None) -> tuple[dict[str, FloatArray], list[str]]:
     """Generate the painting program, run it in the interpreter on the IRB 140 controller
     model, and write its joint log ``joints.csv`` beside it.
 
@@ -90,7 +92,7 @@ def execute_program(model_file: str | Path, path_file: str | Path | None, out_di
     """
     from rapidgen.sim.runner import run_program
 
-    mods = generate_program(model_file, path_file, out_dir, speed=speed, zone=zone)
+    mods = generate_program(model_file, path_file, out_dir, speed=speed, zone=zone, path=path)
     log_path = out_dir / "joints.csv"
     result = run_program(mods, entry="main", log_path=log_path,
                          output=None if quiet else print)
@@ -99,37 +101,47 @@ def execute_program(model_file: str | Path, path_file: str | Path | None, out_di
 
 def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms: float,
                    speed_mm_s: float, log_file: str | None, execute: bool,
-                   quiet: bool = False) -> dict[str, object]:
+                   quiet: bool = False, paint_from: list[str] | None = None,
+                   paint_to: list[str] | None = None, gun: str | None = None
+                   ) -> dict[str, object]:
     """Simulate, optionally execute the generated program, write all files; returns a report
     with the summary and the files written."""
-    from rapidgen.fileio import staging_dir
+    from rapidgen.fileio import check_output_dir, staging_dir
     from rapidgen.fit.modelfile import load_model
     from rapidgen.paths.cardoor import car_door_path
-    from rapidgen.paths.load import load_path
     from rapidgen.robot.spec import load_robot
     from rapidgen.sim import simulate as sim_mod
+    from rapidgen.sim.painting import load_painting_path
     from rapidgen.sim.plots import plot_all
 
     if not (0.1 <= dt_ms <= 100.0):
         raise UserError(f"--dt {dt_ms:g} ms is out of range: give 0.1 to 100 ms")
     if not (1.0 <= speed_mm_s <= 7000.0):
         raise UserError(f"--speed {speed_mm_s:g} mm/s is out of range: give 1 to 7000 mm/s")
+    check_output_dir(out_dir)
+    if log_file is not None:
+        read_joint_log(Path(log_file))  # a bad log is refused before the simulation runs
     model = load_model(model_file)
     robot = load_robot(model.robot_file)
-    path = load_path(path_file) if path_file else car_door_path()
+    how = "the built-in car-door path"
+    if path_file:
+        path, _, how = load_painting_path(path_file, paint_from, paint_to, gun)
+    else:
+        if paint_from or paint_to or gun:
+            raise UserError("--paint-from, --paint-to and --gun select moves of --path PROGRAM")
+        path = car_door_path()
     sim = sim_mod.simulate(model, robot, path, dt=dt_ms / 1000.0, speed=speed_mm_s / 1000.0)
     executed = None
     program_files: list[str] = []
     files = sim_mod.simulation_files(sim)
     with staging_dir(out_dir) as tmp:
         if log_file is not None:
-            from rapidgen.sim.programs import read_joint_log
-
             executed = sim_mod.compare_executed(sim, read_joint_log(Path(log_file)))
         elif execute:
             from rapidgen.sim.programs import execute_program
 
-            log_cols, program_files = execute_program(model_file, path_file, tmp, quiet=quiet)
+            log_cols, program_files = execute_program(model_file, path_file, tmp, quiet=quiet,
+                                                      path=path)
             executed = sim_mod.compare_executed(sim, log_cols)
         if executed is not None:
             sim.summary["executed_max_abs_diff"] = float(executed["max_abs_diff"])
@@ -142,5 +154,5 @@ def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms:
         plots = plot_all(sim, tmp, executed, door=path_file is None)
         written = sorted([*files, *program_files, "summary.json",
                           *(p.name for p in plots.values())])
-    return {"summary": sim.summary, "rows": sim_mod.summary_rows(sim),
+    return {"summary": sim.summary, "rows": sim_mod.summary_rows(sim), "painting": how,
             "files": [out_dir / n for n in written], "simulation": sim}
