@@ -35,6 +35,9 @@ FloatArray = NDArray[np.float64]
 _LENGTH = {"mm": 1e-3, "m": 1.0}
 _ANGLE = {"deg": np.pi / 180.0, "rad": 1.0}
 _SPEED = {"deg/s": np.pi / 180.0, "rad/s": 1.0}
+_ACCEL = {"deg/s^2": np.pi / 180.0, "rad/s^2": 1.0}
+_TCP_SPEED = {"mm/s": 1e-3, "m/s": 1.0}
+_TCP_ACCEL = {"mm/s^2": 1e-3, "m/s^2": 1.0}
 _REQUIRED_ALPHA_DEG = np.array([-90.0, 0.0, -90.0, 90.0, -90.0, 0.0])
 
 
@@ -45,7 +48,9 @@ class Robot:
     ``a``, ``d`` (m), ``alpha`` (rad): standard DH, arrays of 6. ``theta_offset`` (rad):
     ``theta_i = q_i + theta_offset_i``. ``base_height`` (m): height of the DH chain's first frame
     above the base frame. ``q_min``, ``q_max`` (rad): axis ranges. ``qd_max`` (rad/s): axis
-    speeds. ``home`` (rad): home jointtarget. ``sources``: field name -> citation.
+    speeds. ``home`` (rad): home jointtarget. ``qdd_max`` (rad/s^2): axis accelerations.
+    ``tcp_speed_max`` (m/s), ``tcp_acc_max`` (m/s^2): the TCP's speed and acceleration along
+    the path. ``sources``: field name -> citation (or the word "assumption" and why).
     """
 
     name: str
@@ -58,6 +63,9 @@ class Robot:
     q_max: FloatArray
     qd_max: FloatArray
     home: FloatArray
+    qdd_max: FloatArray = field(default_factory=lambda: np.full(6, np.inf))
+    tcp_speed_max: float = float("inf")
+    tcp_acc_max: float = float("inf")
     sources: dict[str, str] = field(default_factory=dict)
 
     @property
@@ -145,6 +153,7 @@ def load_robot(name_or_path: str | Path = "irb140") -> Robot:
         "q_min": (["q_min"], _ANGLE),
         "q_max": (["q_max"], _ANGLE),
         "qd_max": (["qd_max"], _SPEED),
+        "qdd_max": (["qdd_max"], _ACCEL),
         "home": (["home"], _ANGLE),
     }
     values: dict[str, FloatArray] = {}
@@ -159,6 +168,16 @@ def load_robot(name_or_path: str | Path = "irb140") -> Robot:
                         SourcePos(file=where))
     base_height = float(bh["value"]) * _LENGTH[bh["unit"]]
     sources["base_height"] = bh["source"]
+    tcp: dict[str, float] = {}
+    for key, units in (("tcp_speed_max", _TCP_SPEED), ("tcp_acc_max", _TCP_ACCEL)):
+        node = _field(data, [key], where)
+        value = node["value"]
+        if (node["unit"] not in units or not isinstance(value, int | float)
+                or isinstance(value, bool) or not value > 0):
+            raise UserError(f"robot field '{key}' must be one positive number in "
+                            f"{' or '.join(units)}", SourcePos(file=where))
+        tcp[key] = float(value) * units[node["unit"]]
+        sources[key] = node["source"]
 
     alpha_deg = np.degrees(values["alpha"])
     a, d = values["a"], values["d"]
@@ -178,6 +197,8 @@ def load_robot(name_or_path: str | Path = "irb140") -> Robot:
         raise UserError("robot axis ranges need q_min < q_max", SourcePos(file=where))
     if np.any(values["qd_max"] <= 0.0):
         raise UserError("robot axis speeds must be positive", SourcePos(file=where))
+    if np.any(values["qdd_max"] <= 0.0):
+        raise UserError("robot axis accelerations must be positive", SourcePos(file=where))
 
     for v in values.values():
         # A Robot is shared by every part of rapidgen: its arrays must not change under them.
@@ -194,5 +215,8 @@ def load_robot(name_or_path: str | Path = "irb140") -> Robot:
         q_max=values["q_max"],
         qd_max=values["qd_max"],
         home=values["home"],
+        qdd_max=values["qdd_max"],
+        tcp_speed_max=tcp["tcp_speed_max"],
+        tcp_acc_max=tcp["tcp_acc_max"],
         sources=sources,
     )

@@ -125,6 +125,7 @@ from rapidgen.robot.rotations import (
     quaternion_slerp,
 )
 from rapidgen.robot.spec import Robot, load_robot
+from rapidgen.sim import motion
 
 FloatArray = NDArray[np.float64]
 
@@ -147,7 +148,7 @@ ORIENT_SLIGHT = 1e-5
 #: The joint log's columns (DESIGN.md, Interfaces).
 LOG_COLUMNS: tuple[str, ...] = (
     "t", "j1", "j2", "j3", "j4", "j5", "j6", "x", "y", "z", "q1", "q2", "q3", "q4",
-    "manipulability",
+    "manipulability", "tcp_speed", "limit",
 )
 
 _MM = 1e-3
@@ -197,7 +198,10 @@ class JointLog:
     """The joint log: one row per interpolation step.
 
     ``t[N]`` (s), ``joints[N, 6]`` (deg), ``xyz[N, 3]`` (mm) and ``quat[N, 4]`` (the TCP in the
-    base frame), ``manipulability[N]`` (``|det J|``, m^3).
+    base frame), ``manipulability[N]`` (``|det J|``, m^3), ``tcp_speed[N]`` (mm/s, the planned
+    TCP speed along the path at that instant) and ``limit[N]`` (what holds the speed below the
+    programmed one there: 0 none, 1..6 that axis's speed or acceleration, 7 the robot's TCP
+    speed or acceleration; :data:`rapidgen.sim.motion.LIMIT_NAMES`).
     """
 
     t: FloatArray
@@ -205,6 +209,8 @@ class JointLog:
     xyz: FloatArray
     quat: FloatArray
     manipulability: FloatArray
+    tcp_speed: FloatArray
+    limit: NDArray[np.int64]
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -219,17 +225,21 @@ class JointLog:
         for i in range(4):
             cols[f"q{i + 1}"] = self.quat[:, i]
         cols["manipulability"] = self.manipulability
+        cols["tcp_speed"] = self.tcp_speed
+        cols["limit"] = self.limit.astype(np.float64)
         return cols
 
     def as_array(self) -> FloatArray:
-        """The log as one array ``[N, 15]`` in the order of :data:`LOG_COLUMNS`."""
-        return np.column_stack([self.t, self.joints, self.xyz, self.quat, self.manipulability])
+        """The log as one array ``[N, 17]`` in the order of :data:`LOG_COLUMNS`."""
+        return np.column_stack([self.t, self.joints, self.xyz, self.quat, self.manipulability,
+                                self.tcp_speed, self.limit.astype(np.float64)])
 
     def csv_text(self) -> str:
         """CSV with a header line: times to 1 us, angles to 1e-6 deg, lengths to 1e-6 mm,
-        quaternions to 9 decimals, the manipulability to 9 significant digits."""
+        quaternions to 9 decimals, the manipulability to 9 significant digits, the TCP speed
+        to 1e-3 mm/s, the limit code as an integer."""
         data = self.as_array()
-        fmt = ["%.6f"] + ["%.6f"] * 6 + ["%.6f"] * 3 + ["%.9f"] * 4 + ["%.9g"]
+        fmt = ["%.6f"] + ["%.6f"] * 6 + ["%.6f"] * 3 + ["%.9f"] * 4 + ["%.9g", "%.3f", "%d"]
         lines = [",".join(LOG_COLUMNS)]
         if data.shape[0]:
             row = ",".join(fmt)
@@ -357,7 +367,16 @@ class IRB140Controller(Controller):
         self._chunks_t: list[FloatArray] = []
         self._chunks_q: list[FloatArray] = []
         self._chunks_tool: list[int] = []
+        self._chunks_speed: list[FloatArray] = []
+        self._chunks_limit: list[NDArray[np.int64]] = []
         self._log_cache: JointLog | None = None
+        self.limits = motion.Limits.of(self.robot)
+        # Motions queued until the next stop point (module docstring, "Look-ahead"): the
+        # segments, their records and the joints where the chain starts.
+        self._pending: list[motion.Segment] = []
+        self._pending_rec: list[MotionRecord] = []
+        self._pending_tool = -1
+        self._pending_q0: FloatArray = self.q.copy()
         self._task = Task(self.robot, np.eye(4))
         r = self.robot
         self._phi3 = math.atan2(float(r.d[3]), float(r.a[2]))
@@ -499,8 +518,10 @@ class IRB140Controller(Controller):
                        f"jumps {jump:.1f} deg between two steps (the path crosses a singularity)")
 
     # ------------------------------------------------------------------------------ log
-    def _commit(self, path: FloatArray, tool_idx: int) -> None:
-        """Append the steps ``path[n, 6]`` (rad, one per period) and advance the clock."""
+    def _commit(self, path: FloatArray, tool_idx: int, speed: FloatArray,
+                limit: NDArray[np.int64]) -> None:
+        """Append the steps ``path[n, 6]`` (rad, one per period) with their TCP speed (m/s)
+        and limit codes, and advance the clock by ``n`` periods."""
         n = path.shape[0]
         if n == 0:
             return
@@ -508,12 +529,14 @@ class IRB140Controller(Controller):
             self._chunks_t.append(self.now + self.period * np.arange(1, n + 1))
             self._chunks_q.append(path)
             self._chunks_tool.append(tool_idx)
+            self._chunks_speed.append(np.asarray(speed, dtype=np.float64) / _MM)
+            self._chunks_limit.append(np.asarray(limit, dtype=np.int64))
             self._log_cache = None
         self.now += n * self.period
         self.q = path[-1].copy()
 
     def _record(self, kind: str, pos: Pos, t0: float, steps: int, limited: str,
-                length_m: float, zone: ZoneData) -> None:
+                length_m: float, zone: ZoneData) -> MotionRecord:
         prev = self.motions[-1] if self.motions else None
         rec = MotionRecord(kind=kind, pos=pos, t_start=t0, duration=steps * self.period,
                            steps=steps, limited_by=limited, length_mm=length_m / _MM,
@@ -525,14 +548,112 @@ class IRB140Controller(Controller):
             # RobotWare halves the zone on short segments (half the shorter neighbour).
             prev.blend_mm = min(prev.zone_mm, prev.length_mm / 2.0, rec.length_mm / 2.0)
         self.motions.append(rec)
+        return rec
+
+    # ------------------------------------------------------------------------------ look-ahead
+    def _queue(self, seg: motion.Segment, rec: MotionRecord, tool_idx: int, what: str,
+               q_before: FloatArray) -> None:
+        """Queue a validated Cartesian segment that starts at joints ``q_before`` (rad); check
+        the corner path it makes with the previous one (reach, axis ranges, singularities) so
+        that an error is raised at this instruction."""
+        if self._pending and tool_idx != self._pending_tool:
+            self._flush()
+        if not self._pending:
+            self._pending_q0 = q_before.copy()
+            self._pending_tool = tool_idx
+        elif self._pending[-1].zone > 0.0:
+            self._check_corner(self._pending[-1], seg, what, q_before)
+        self._pending.append(seg)
+        self._pending_rec.append(rec)
+
+    def _check_corner(self, prev: motion.Segment, seg: motion.Segment, what: str,
+                      q_corner: FloatArray) -> None:
+        chain = motion.Chain([prev, seg])
+        if chain.corner_r[0] <= 0.0:
+            return
+        T, idx, P, _ = chain.tool0_poses(chain.window(0, 33))
+        q8 = kinematics.ik(self.robot, T)
+        qb = q8[np.arange(T.shape[0]), chain.branch[idx]]
+        where = (f"the corner path of the zone before it (blend radius "
+                 f"{chain.corner_r[0] / _MM:.2f} mm)")
+        if np.isnan(qb).any():
+            k = int(np.argmax(np.isnan(qb).any(axis=1)))
+            raise ControllerError("ERR_OUTSIDE_REACH",
+                                  f"{what}: 50050 Position outside reach: {where} leaves the "
+                                  f"arm's reach at TCP {_fmt(P[k] / _MM)} mm in world")
+        steps = _wrap(np.diff(qb, axis=0))
+        path = np.empty_like(qb)
+        path[0] = q_corner + _wrap(qb[0] - q_corner)
+        path[1:] = path[0] + np.cumsum(steps, axis=0)
+        viol = self._range_violation(path)
+        if viol is not None:
+            _, j, value, excess = viol
+            raise ControllerError("ERR_ROBLIMIT", f"{what}: {where}: "
+                                  f"{self._range_message(j, value, excess)}")
+        sing = self._singular(path)
+        if sing is not None:
+            k, why = sing
+            raise ControllerError("ERR_ROBLIMIT", f"{what}: {where}: {why} (TCP "
+                                  f"{_fmt(P[k] / _MM)} mm in world)")
+
+    def _flush(self) -> None:
+        """Plan and execute the queued chain (:mod:`rapidgen.sim.motion`): split at corners
+        that cannot be blended, each part from rest to rest."""
+        if not self._pending:
+            return
+        segs, recs, tool_idx = self._pending, self._pending_rec, self._pending_tool
+        self._pending, self._pending_rec = [], []
+        q_end = self.q.copy()
+        self.q = self._pending_q0.copy()
+        stops = motion.Chain(segs).stops() if len(segs) > 1 else np.zeros(0, dtype=np.int64)
+        bounds = [0, *(int(c) + 1 for c in stops), len(segs)]
+        for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+            part = segs[a:b]
+            chain = motion.Chain(part)
+            try:
+                plan = motion.plan_chain(self.robot, chain, self.q, self.limits, self.period,
+                                         with_samples=True)
+            except ValueError as exc:
+                rec = recs[a]
+                raise ControllerError("ERR_OUTSIDE_REACH",
+                                      f"{rec.kind} at {rec.pos}: {exc}") from None
+            t0 = self.now
+            n = plan.q.shape[0]
+            # Rows (end of each period) that fall into each segment's programmed span.
+            edges = np.searchsorted(self.period * np.arange(1, n + 1), plan.t_corner[1:-1],
+                                    side="left")
+            first = np.concatenate([[0], edges])
+            last = np.concatenate([edges, [n]])
+            for i, rec in enumerate(recs[a:b]):
+                rec.t_start = t0 + float(plan.t_corner[i])
+                rec.duration = float(plan.t_corner[i + 1] - plan.t_corner[i])
+                rec.steps = int(last[i] - first[i])
+                codes = plan.limit[first[i]:last[i]]
+                # What held the speed for most of the segment (the programmed speed if none).
+                if codes.size and int(np.bincount(codes).argmax()) > 0:
+                    rec.limited_by = motion.limit_name(int(np.bincount(codes).argmax()))
+            self._commit(plan.q, tool_idx, plan.tcp_speed, plan.limit)
+            if n:
+                # The end of a chain is the target itself (its validated joints).
+                self.q = plan.q[-1].copy()
+        self.q = q_end
+
+    def finish(self) -> None:
+        """Execute the motions still queued (the last zone point becomes a stop point, as at
+        a program's end). :meth:`joint_log` calls it; call it before reading :attr:`now` or
+        :attr:`motions` after a run."""
+        self._flush()
 
     def joint_log(self) -> JointLog:
-        """The joint log so far (module docstring); empty when ``log=False``."""
+        """The joint log so far (module docstring); empty when ``log=False``. Executes the
+        queued motions first (:meth:`finish`)."""
+        self._flush()
         if self._log_cache is not None:
             return self._log_cache
         if not self._chunks_q:
             z = np.zeros((0,))
-            log = JointLog(z, np.zeros((0, 6)), np.zeros((0, 3)), np.zeros((0, 4)), z.copy())
+            log = JointLog(z, np.zeros((0, 6)), np.zeros((0, 3)), np.zeros((0, 4)), z.copy(),
+                           z.copy(), np.zeros((0,), dtype=np.int64))
         else:
             q = np.concatenate(self._chunks_q)
             t = np.concatenate(self._chunks_t)
@@ -546,6 +667,8 @@ class IRB140Controller(Controller):
                 xyz=T[:, :3, 3] / _MM,
                 quat=quaternion_from_matrix(T[:, :3, :3]),
                 manipulability=self._task.manipulability(q),
+                tcp_speed=np.concatenate(self._chunks_speed),
+                limit=np.concatenate(self._chunks_limit),
             )
         self._log_cache = log
         return log
@@ -678,10 +801,35 @@ class IRB140Controller(Controller):
                     f"{reached}, the target asks for {want} (ConfL \\On: cfx must match and "
                     "axes 1, 4, 6 must end within 90 deg of their programmed quadrant; ConfL "
                     "\\Off accepts the reached configuration)")
-        t0 = self.now
-        self._commit(path[1:], tool_idx)
+        self.q = path[-1].copy()
         self._pose = (tool_idx, T_goal, quat1)
-        self._record(instr, pos, t0, n, limited, length, zone)
+        if time is not None:
+            prog_kind = "\\T"
+        elif length > 1e-12 and (angle <= 1e-12 or length / (speed.v_tcp * _MM)
+                                 >= angle / math.radians(speed.v_ori)):
+            prog_kind = "v_tcp"
+        else:
+            prog_kind = "v_ori" if angle > 1e-12 else "none"
+        rec = self._record(instr, pos, math.nan, 0, prog_kind, length, zone)
+        if t_prog <= 0.0:
+            # Nothing to move (the target is the current pose).
+            rec.t_start, rec.duration = self.now, 0.0
+            if self._pending:
+                self._flush()
+            return
+        seg = motion.Segment(
+            kind="L" if via is None else "C", p0=np.array(p0), p1=np.array(p1),
+            quat0=np.array(quat0), quat1=np.array(quat1), length=length, angle=angle,
+            tau=t_prog, tool_inv=Tt_inv, branch=branch,
+            t_min=float(np.max(np.sum(np.abs(np.diff(path, axis=0)), axis=0) / qd_max)),
+            zone=0.0 if zone.finep else float(zone.pzone_tcp) * _MM,
+            zone_ori=0.0 if zone.finep else float(zone.pzone_ori) * _MM)
+        if via is not None:
+            seg.centre, seg.eu, seg.ev, seg.radius, seg.sweep = (centre, u, v, radius,
+                                                                  sweep)
+        self._queue(seg, rec, tool_idx, what, path[0])
+        if zone.finep:
+            self._flush()
 
     def _start_pose(self, tool_idx: int) -> tuple[FloatArray, tuple[float, float, float, float]]:
         """The current TCP pose in world (m) and its unit quaternion, for tool ``tool_idx``."""
@@ -758,6 +906,12 @@ class IRB140Controller(Controller):
 
     def _joint_move(self, instr: str, q_goal: FloatArray, speed: SpeedData, zone: ZoneData,
                     tool_idx: int, time: float | None, pos: Pos) -> None:
+        # A joint move is planned on its own, from rest to rest: a zone before it becomes a
+        # stop point (module docstring, "Zones").
+        self._flush()
+        prev = self.motions[-1] if self.motions else None
+        if prev is not None and prev.blend_mm is None:
+            prev.blend_mm = 0.0
         Tt = self._tools[tool_idx]
         ends = kinematics.fk(self.robot, np.stack([self.q, q_goal])) @ Tt
         length = float(np.linalg.norm(ends[1, :3, 3] - ends[0, :3, 3]))
@@ -765,22 +919,19 @@ class IRB140Controller(Controller):
         angle = _qangle(tuple(float(c) for c in quats[0]), tuple(float(c) for c in quats[1]))
         t_prog, limited = self._programmed_time(instr, length, angle, speed, time)
         dq = q_goal - self.q
-        axis_times = np.abs(dq) / self.robot.qd_max
-        j = int(np.argmax(axis_times))
-        if axis_times[j] > t_prog:
-            t_prog, limited = float(axis_times[j]), f"axis {j + 1}"
-        n = self._steps(t_prog)
-        if n == 0 and np.any(dq != 0.0):
-            n = 1
-        s = np.arange(1, n + 1, dtype=np.float64) / max(n, 1)
-        path = self.q[None, :] + s[:, None] * dq[None, :]
-        if n > 0:
-            path[-1] = q_goal
         t0 = self.now
-        self._commit(path, tool_idx)
+        n = 0
+        if np.any(dq != 0.0):
+            plan = motion.plan_joint_move(self.robot, self.q, q_goal, t_prog, Tt, self.limits,
+                                          self.period)
+            n = plan.q.shape[0]
+            if n and int(np.bincount(plan.limit).argmax()) > 0:
+                limited = motion.limit_name(int(np.bincount(plan.limit).argmax()))
+            self._commit(plan.q, tool_idx, plan.tcp_speed, plan.limit)
         self.q = q_goal.copy()
         self._pose = None
-        self._record(instr, pos, t0, n, limited, length, zone)
+        rec = self._record(instr, pos, t0, n, limited, length, zone)
+        rec.blend_mm = 0.0
 
     def _conf_match(self, q: FloatArray, want: NDArray[np.int64]) -> NDArray[np.bool_]:
         """Which rows of ``q[K, 6]`` (rad) have confdata ``want``. An axis within
@@ -846,6 +997,7 @@ class IRB140Controller(Controller):
     # ------------------------------------------------------------------------------ clock
     def wait_time(self, seconds: float, pos: Pos) -> None:
         """``WaitTime``: the robot stands still; a zone point before it becomes a stop point."""
+        self._flush()
         prev = self.motions[-1] if self.motions else None
         if prev is not None and prev.blend_mm is None:
             prev.blend_mm = 0.0
