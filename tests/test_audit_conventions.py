@@ -405,7 +405,7 @@ def test_csv_generate_run_reaches_the_rewritten_poses_in_the_base_frame(tmp_path
     path = load_path(csv_file)
     assert np.allclose(path.p, T_PATH[:, :3, 3], atol=1e-9)  # mm -> m
     mods = codegen.generate(m, "audit.json", path,
-                            codegen.ProgramOptions(name="AudStroke", baked=baked))
+                            codegen.ProgramOptions(name="AudStroke", baked=baked, zone="fine"))
     files = []
     for md in mods:
         f = tmp_path / md.filename
@@ -418,7 +418,7 @@ def test_csv_generate_run_reaches_the_rewritten_poses_in_the_base_frame(tmp_path
         rows = list(csv.reader(fh))
     assert rows[0] == list(LOG_COLUMNS)
     assert rows[0] == ["t", "j1", "j2", "j3", "j4", "j5", "j6", "x", "y", "z",
-                       "q1", "q2", "q3", "q4", "manipulability"]
+                       "q1", "q2", "q3", "q4", "manipulability", "tcp_speed", "limit"]
     data = np.array(rows[1:], dtype=float)
     ends = np.cumsum([mo.steps for mo in res.controller.motions]) - 1
     assert len(ends) == len(T_PATH)
@@ -707,7 +707,8 @@ def test_hood_pointing_down_runs_through_its_task_frame() -> None:
               domain_min=lo, domain_max=hi, normalisation=Normalisation.from_box(lo, hi),
               terms=[Term((0, 0, 0)), Term((1, 0, 0))],
               coefs=np.array([math.radians(-45), 0.1]), errors={}, samples=0, seed=None)
-    mods = codegen.generate(m, "hood.json", path)
+    # fine at every target: the targets are reached exactly (zones blend past them).
+    mods = codegen.generate(m, "hood.json", path, codegen.ProgramOptions(zone="fine"))
     ctrl = IRB140Controller()
     prog = load_sources({md.filename: md.text for md in mods}, controller=ctrl)
     assert prog.run("main").how == "end"

@@ -6,6 +6,8 @@ loops over input arrays set from Python, so 10,000 evaluations cost one call.
 
 from __future__ import annotations
 
+import dataclasses
+
 import copy
 import json
 import math
@@ -567,6 +569,9 @@ def test_program_reaches_every_target_on_the_irb140_controller_model(
         model: Model, path: TaskPath, opts: codegen.ProgramOptions) -> None:
     controller = pytest.importorskip("rapidgen.sim.controller")
     ctrl = controller.IRB140Controller()
+    # fine at every target: this checks the poses reached; with zones the controller blends
+    # the corners and passes beside the targets (tests/test_motion.py checks the blends).
+    opts = dataclasses.replace(opts, zone="fine")
     prog = load(codegen.generate(model, "model.json", path, opts), bench=False, controller=ctrl)
     assert prog.run("main").how == "end"   # ConfL \On: every target's confdata was right
     assert [m.kind for m in ctrl.motions] == ["MoveJ"] + ["MoveL"] * (len(path) - 1)
@@ -596,7 +601,9 @@ def test_end_to_end_fit_generate_run_on_the_car_door(tmp_path: Path,
     assert main(["fit", "--samples", "600", "--seed", "2", "-q", "-o", str(model_file)]) == 0
     out = tmp_path / "rapid"
     for variant in ([], ["--baked"]):
-        assert main(["generate", str(model_file), "--car-door", *variant, "-o", str(out)]) == 0
+        # fine at every target: the targets are reached exactly (zones blend past them).
+        assert main(["generate", str(model_file), "--car-door", "--zone", "fine", *variant,
+                     "-o", str(out)]) == 0
         capsys.readouterr()
         ctrl = controller.IRB140Controller()
         from rapidinterp.api import load_files

@@ -272,7 +272,12 @@ def test_tcp_speed_and_axis_speeds() -> None:
     assert xyz is not None
     v = np.linalg.norm(np.diff(xyz, axis=0), axis=1) / ctl.period
     print(f"MoveL v100: logged TCP speed {v.min():.4f}..{v.max():.4f} mm/s")
-    assert np.all(np.abs(v - 100.0) <= 1.0)
+    # Exactly the programmed speed once accelerated; the acceleration at each end takes
+    # v / a_tcp = 0.1 / (0.98 * 20) s, about 5 ms: at most two samples each.
+    assert np.all(v <= 100.0 + 1e-6)
+    assert np.sum(np.abs(v - 100.0) > 1e-6) <= 6  # the differences straddle the ends
+    rows = log.tcp_speed[start: start + line.steps]
+    assert np.sum(np.abs(rows - 100.0) > 1e-6) <= 4
     # Joint speeds never above the robot file's axis speeds (deg/s), in any motion.
     t = np.concatenate([[0.0], log.t])
     j = np.concatenate([[np.degrees(ROBOT.home)], log.joints])
@@ -302,7 +307,8 @@ def test_movel_reorientation_is_limited_by_v_ori_and_axis_speeds() -> None:
     start = dh_fk(np.degrees(ROBOT.home))[:3, :3]
     angle = rot_angle_deg(start, quat_matrix(np.array(prog.get("p").rot)))
     assert m.limited_by == "v_ori" and m.length_mm < 1e-3
-    assert m.steps == math.ceil(angle / 30.0 / ctl.period - 1e-3)
+    # The cruise at 30 deg/s plus the axes' acceleration at both ends (tens of ms).
+    assert angle / 30.0 <= m.duration <= angle / 30.0 + 0.05
     log = ctl.joint_log()
     q = log.quat[-m.steps - 1:]
     dq = [2 * math.degrees(math.acos(min(1.0, abs(float(np.dot(q[i], q[i + 1]))))))
@@ -316,7 +322,10 @@ def test_timed_move_and_period() -> None:
             + "    MoveL Offs(p, 0, 0, -50), v100 \\T:=2, fine, tool0;\n")
     ctl = run(body, decls, period=0.008)
     m = ctl.motions[-1]
-    assert m.limited_by == "\\T" and m.steps == 250 and m.duration == pytest.approx(2.0)
+    # 50 mm in 2 s (25 mm/s) plus the TCP's acceleration time v / a at the ends.
+    expect = 2.0 + 0.025 / (0.98 * ROBOT.tcp_acc_max)
+    assert m.limited_by == "\\T" and m.duration == pytest.approx(expect, abs=5e-4)
+    assert m.steps == math.ceil(m.duration / 0.008 - 1e-6)
     assert np.allclose(np.diff(ctl.joint_log().t[-m.steps:]), 0.008)
 
 
@@ -397,7 +406,7 @@ def test_joint_log_columns_csv_and_manipulability(tmp_path: Path) -> None:
     res = run_sources({"t.mod": src}, log_path=out)
     data = np.loadtxt(out, delimiter=",", skiprows=1)
     assert out.read_text().splitlines()[0] == ",".join(LOG_COLUMNS)
-    assert data.shape == (len(res.log), 15)
+    assert data.shape == (len(res.log), 17)
     q = np.radians(data[:, 1:7])
     detJ = np.abs(np.linalg.det(kinematics.jacobian(ROBOT, q)))
     np.testing.assert_allclose(data[:, 14], detJ, rtol=1e-6, atol=1e-12)
@@ -561,7 +570,8 @@ def test_cli_run_with_log(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
     assert "50024 Corner path failure" in out.err and f"{mod}:4:5: warning" in out.err
     assert "(z10)" in out.err
     data = np.loadtxt(log, delimiter=",", skiprows=1)
-    assert data.shape == (100, 15)  # 40 mm at 100 mm/s in 4 ms steps
+    # 40 mm at 100 mm/s in 4 ms steps, plus the TCP's acceleration time v / a.
+    assert data.shape == (math.ceil((0.4 + 0.1 / (0.98 * 20.0)) / 0.004), 17)
     np.testing.assert_allclose(data[-1, 9], dh_fk(np.degrees(ROBOT.home))[2, 3] - 40, atol=0.01)
 
 
@@ -602,7 +612,9 @@ def test_log_off_and_settings_recorded() -> None:
               f"    MoveAbsJ [[5,0,0,0,30,0],{EXT}], v5000, fine, tool0;\n", log=False)
     assert ctl.sing_mode == "Wrist" and not ctl.conf_j_on and ctl.conf_l_on
     assert len(ctl.joint_log()) == 0
-    assert ctl.motions[-1].steps == math.ceil(5.0 / 200.0 / 0.004 - 1e-3)  # axis 1, 200 deg/s
+    # Axis 1 alone, 5 deg: a triangular profile at its acceleration (planned at 98 %).
+    alpha = 0.98 * math.degrees(ROBOT.qdd_max[0])
+    assert ctl.motions[-1].steps == math.ceil(2.0 * math.sqrt(5.0 / alpha) / 0.004 - 1e-6)
     assert ctl.now == pytest.approx(ctl.motions[-1].steps * 0.004)
 
 
@@ -628,5 +640,7 @@ def test_fast_reorientation_is_not_mistaken_for_a_flip() -> None:
     ctl = run(body, decls)
     m = ctl.motions[-1]
     assert m.limited_by == "axis 6"
-    assert m.steps == math.ceil(170.0 / 450.0 / 0.004 - 1e-3)
+    # Axis 6's trapezoid: 170 deg at 98 % of 450 deg/s and 4500 deg/s^2.
+    v, a = 0.98 * 450.0, 0.98 * math.degrees(ROBOT.qdd_max[5])
+    assert m.steps == math.ceil((170.0 / v + v / a) / 0.004 - 1e-6)
     np.testing.assert_allclose(ctl.joint_log().joints[-1], [0, 0, 0, 0, 30, 170], atol=1e-6)
