@@ -1,0 +1,377 @@
+"""Paint film: the spray model of the paper's Fig. 1 integrated along the executed trajectory.
+
+The gun (a gun file, :func:`load_gun`; default ``rapidgen/sim/data/gun_default.json``, every
+parameter with its source or marked as an assumption) sprays a cone about the spray axis (the
+TCP frame's z axis) from the nozzle, ``standoff`` before the TCP. At axial distance ``h`` from
+the nozzle the cone's radius is ``R h / h0`` (``R`` at the reference standoff ``h0``) and the
+film grows at the rate (the beta profile; ``parabolic`` is beta = 2)::
+
+    f(r, h) = f_max (h0 / h)^2 (1 - (r / (R h / h0))^2)^(beta - 1)      (um/s)
+
+on a surface facing the gun, times ``cos gamma`` where the surface normal is at ``gamma`` to the
+spray axis (the same flux spread over a tilted surface). ``(h0/h)^2`` keeps the paint flow
+through every cross-section of the cone the same.
+
+:func:`film_thickness` sums ``f * period`` over the samples of the executed trajectory (the
+controller's 4 ms log: TCP position and orientation) at every face of a triangle mesh (its
+centroid and normal). Only faces within ``REACH * R = 1.25 R`` of the TCP are looked at, found
+with a KD-tree over the face centroids: that holds the whole spray cone where the surface
+around the TCP is within about 10 deg of perpendicular to the spray axis (the cone's footprint
+on a plane tilted by gamma reaches ``R / (cos gamma - (R / h0) sin gamma)``; the built-in door's
+skin turns less than 6 deg within R of the path); on a surface tilted more, paint beyond
+1.25 R is dropped. The work is vectorised over blocks of (sample,
+face) pairs, one KD-tree query per group of consecutive samples.
+
+The surface: a mesh the user gives (STL, OBJ, PLY: anything ``trimesh`` reads; in mm, in the
+robot base frame), or :func:`door_mesh` for the built-in car door (its skin is known in closed
+form), or :func:`path_mesh` for any other path: a height field over the best-fitting plane of
+the path's targets, interpolated through them and extended ``R`` beyond them.
+
+Figures (:func:`film_figures`) are over the *painted area*: the faces within ``R / 2`` of the
+executed TCP trace (where the path means to leave paint; its edges fade by design). Units: m and
+s inside, um for film, mm and m^2 in reports.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from rapidgen.errors import SourcePos, UserError
+from rapidgen.fileio import atomic_write_text
+from rapidgen.robot.rotations import matrix_from_quaternion
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["REACH", "FilmFigures", "Gun", "Mesh", "door_mesh", "film_csv", "film_figures",
+           "film_thickness", "load_gun", "load_mesh", "path_mesh", "straight_pass_profile"]
+
+_LENGTH = {"mm": 1e-3, "m": 1.0}
+_RATE = {"um/s": 1.0}
+#: Faces farther than REACH * R from the TCP get no paint (module docstring).
+REACH = 1.25
+# Samples in one vectorised group at most (bounds the memory of one block).
+_GROUP_MAX = 64
+
+
+@dataclass(frozen=True)
+class Gun:
+    """Spray model (module docstring): ``radius`` R (m) at ``standoff`` h0 (m), ``beta``,
+    ``peak_rate`` f_max (um/s), ``name``, ``sources`` (field -> source or assumption)."""
+
+    radius: float
+    standoff: float
+    beta: float
+    peak_rate: float
+    name: str = "gun"
+    sources: dict[str, str] | None = None
+
+    def rate(self, r: FloatArray, h: FloatArray) -> FloatArray:
+        """f(r, h) (um/s) at radial distance ``r`` and axial distance ``h`` (m) from the
+        nozzle; 0 outside the cone and behind the nozzle."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rc = self.radius * h / self.standoff
+            x = np.where(h > 0, 1.0 - (r / rc) ** 2, 0.0)
+            f = self.peak_rate * (self.standoff / h) ** 2 * np.maximum(x, 0.0) ** (self.beta - 1)
+        return np.asarray(np.where((h > 0) & (x > 0), f, 0.0), dtype=float)
+
+
+def load_gun(path: str | Path | None = None) -> Gun:
+    """A gun file (JSON, each field ``{"value", "unit", "source"}``); None: the default."""
+    if path is None:
+        res = resources.files("rapidgen.sim").joinpath("data", "gun_default.json")
+        text, where = res.read_text(encoding="utf-8"), "rapidgen/sim/data/gun_default.json"
+    else:
+        where = str(path)
+        try:
+            text = Path(path).read_text(encoding="utf-8")
+        except OSError as exc:
+            raise UserError(f"cannot read the gun file: {exc.strerror}",
+                            SourcePos(file=where)) from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise UserError(f"gun file is not valid JSON: {exc.msg}",
+                        SourcePos(file=where, line=exc.lineno, column=exc.colno)) from None
+    if not isinstance(data, dict):
+        raise UserError("gun file must hold a JSON object", SourcePos(file=where))
+
+    def field(key: str) -> dict[str, Any]:
+        node = data.get(key)
+        if not isinstance(node, dict) or "value" not in node or "unit" not in node:
+            raise UserError(f"gun file lacks field '{key}' ({{\"value\", \"unit\", "
+                            "\"source\"}})", SourcePos(file=where))
+        if not isinstance(node.get("source"), str) or not node["source"].strip():
+            raise UserError(f"gun field '{key}' has no source (cite one or write "
+                            "'assumption: ...')", SourcePos(file=where))
+        return node
+
+    def number(key: str, units: dict[str, float]) -> float:
+        node = field(key)
+        v = node["value"]
+        if node["unit"] not in units:
+            raise UserError(f"gun field '{key}': unit '{node['unit']}' is not one of "
+                            f"{sorted(units)}", SourcePos(file=where))
+        if isinstance(v, bool) or not isinstance(v, int | float) or not v > 0:
+            raise UserError(f"gun field '{key}' must be a positive number",
+                            SourcePos(file=where))
+        return float(v) * units[node["unit"]]
+
+    prof = field("profile")["value"]
+    if prof not in ("beta", "parabolic"):
+        raise UserError(f"gun profile '{prof}' is not one of beta, parabolic",
+                        SourcePos(file=where))
+    beta = 2.0 if prof == "parabolic" else number("beta", {"": 1.0})
+    if beta < 1.0:
+        raise UserError(f"gun field 'beta' must be at least 1, got {beta:g}",
+                        SourcePos(file=where))
+    sources = {k: str(v["source"]) for k, v in data.items() if isinstance(v, dict)}
+    return Gun(radius=number("radius", _LENGTH), standoff=number("standoff", _LENGTH),
+               beta=beta, peak_rate=number("peak_rate", _RATE),
+               name=str(data.get("name", where)), sources=sources)
+
+
+def straight_pass_profile(gun: Gun, speed: float, offset: FloatArray) -> FloatArray:
+    """Film (um) across one straight pass at constant ``speed`` (m/s) over a flat plate facing
+    the gun at the reference standoff, at lateral ``offset`` (m) from the pass: the closed form
+    ``f_max a^(2 beta - 1) B(1/2, beta) / (R^(2 beta - 2) v)``, ``a = sqrt(R^2 - y^2)``."""
+    from scipy.special import beta as beta_fn
+
+    R, b = gun.radius, gun.beta
+    a2 = np.maximum(R * R - np.asarray(offset, dtype=float) ** 2, 0.0)
+    return np.asarray(gun.peak_rate * a2 ** (b - 0.5) * beta_fn(0.5, b)
+                      / (R ** (2 * b - 2) * speed), dtype=float)
+
+
+# --------------------------------------------------------------------------- meshes
+
+
+@dataclass
+class Mesh:
+    """A triangle mesh in the base frame: ``vertices[V, 3]`` (m), ``faces[F, 3]``; ``uv[V, 2]``
+    (m) flat coordinates for maps (the door's panel coordinates, or the best plane's)."""
+
+    vertices: FloatArray
+    faces: NDArray[np.int64]
+    uv: FloatArray
+    source: str = ""
+
+    def centroids(self) -> FloatArray:
+        """Face centroids ``[F, 3]`` (m)."""
+        return np.asarray(self.vertices[self.faces].mean(axis=1), dtype=float)
+
+    def normals_areas(self) -> tuple[FloatArray, FloatArray]:
+        """Unit face normals ``[F, 3]`` and areas ``[F]`` (m^2)."""
+        v = self.vertices[self.faces]
+        c = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+        n = np.linalg.norm(c, axis=1)
+        return np.asarray(c / np.maximum(n, 1e-300)[:, None], dtype=float), 0.5 * n
+
+
+def _grid_faces(nu: int, nv: int) -> NDArray[np.int64]:
+    idx = np.arange(nu * nv).reshape(nu, nv)
+    a, b, c, d = idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]
+    return np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3),
+                           np.stack([a, c, d], -1).reshape(-1, 3)]).astype(np.int64)
+
+
+def door_mesh(cell: float = 0.004) -> Mesh:
+    """The built-in car door's skin (:mod:`rapidgen.paths.cardoor`), ``cell`` (m) apart."""
+    from rapidgen.paths.cardoor import DOOR_V, DOOR_Y, door_point
+
+    y = np.linspace(DOOR_Y[0], DOOR_Y[1], max(2, round((DOOR_Y[1] - DOOR_Y[0]) / cell) + 1))
+    v = np.linspace(DOOR_V[0], DOOR_V[1], max(2, round((DOOR_V[1] - DOOR_V[0]) / cell) + 1))
+    Y, V = np.meshgrid(y, v, indexing="ij")
+    verts = door_point(Y.ravel(), V.ravel())
+    return Mesh(verts, _grid_faces(y.size, v.size), np.column_stack([Y.ravel(), V.ravel()]),
+                "built-in car door")
+
+
+def path_mesh(points: FloatArray, margin: float, cell: float = 0.004) -> Mesh:
+    """A surface through the path's targets ``points[N, 3]`` (m): a height field over their
+    best-fitting plane (linear interpolation inside their hull, nearest target outside),
+    ``margin`` (m) beyond their extent, ``cell`` (m) apart."""
+    from scipy.interpolate import griddata
+
+    c = points.mean(axis=0)
+    _, _, vt = np.linalg.svd(points - c)
+    e1, e2, n = vt[0], vt[1], vt[2]
+    uv = np.column_stack([(points - c) @ e1, (points - c) @ e2])
+    w = (points - c) @ n
+    lo, hi = uv.min(axis=0) - margin, uv.max(axis=0) + margin
+    nu = max(2, round((hi[0] - lo[0]) / cell) + 1)
+    nv = max(2, round((hi[1] - lo[1]) / cell) + 1)
+    U, V = np.meshgrid(np.linspace(lo[0], hi[0], nu), np.linspace(lo[1], hi[1], nv),
+                       indexing="ij")
+    g = np.column_stack([U.ravel(), V.ravel()])
+    if np.ptp(w) > 1e-9 and points.shape[0] >= 3:
+        try:
+            h = griddata(uv, w, g, method="linear")
+        except Exception:  # a degenerate hull (targets on one line): the plane itself
+            h = np.full(g.shape[0], np.nan)
+        near = griddata(uv, w, g, method="nearest")
+        h = np.where(np.isfinite(h), h, near)
+    else:
+        h = np.zeros(g.shape[0])
+    verts = c + g[:, :1] * e1 + g[:, 1:] * e2 + h[:, None] * n
+    return Mesh(verts, _grid_faces(nu, nv), g, "surface through the path's targets")
+
+
+def load_mesh(path: str | Path) -> Mesh:
+    """A triangle mesh file (STL, OBJ, PLY; mm, robot base frame) read with ``trimesh``."""
+    import trimesh
+
+    p = Path(path)
+    if not p.is_file():
+        raise UserError("mesh file not found", SourcePos(file=str(p)))
+    try:
+        loaded = trimesh.load(str(p), force="mesh")
+    except Exception as exc:  # trimesh raises many types for bad files
+        raise UserError(f"cannot read the mesh: {exc}", SourcePos(file=str(p))) from None
+    verts = np.asarray(getattr(loaded, "vertices", np.zeros((0, 3))), dtype=float)
+    faces = np.asarray(getattr(loaded, "faces", np.zeros((0, 3))), dtype=np.int64)
+    if faces.ndim != 2 or faces.shape[0] == 0 or faces.shape[1] != 3:
+        raise UserError("the mesh has no triangles", SourcePos(file=str(p)))
+    verts = verts * 1e-3
+    c = verts.mean(axis=0)
+    _, _, vt = np.linalg.svd(verts[:: max(1, verts.shape[0] // 20000)] - c,
+                             full_matrices=False)
+    uv = np.column_stack([(verts - c) @ vt[0], (verts - c) @ vt[1]])
+    return Mesh(verts, faces, uv, str(p))
+
+
+# --------------------------------------------------------------------------- integration
+
+
+def film_thickness(gun: Gun, mesh: Mesh, xyz_mm: FloatArray, quat: FloatArray,
+                   period: float) -> FloatArray:
+    """Film thickness (um) per face of ``mesh`` left by a trajectory sampled every ``period``
+    (s): TCP positions ``xyz_mm[K, 3]`` (mm, base frame) and orientations ``quat[K, 4]``
+    (scalar first; the spray axis is the TCP frame's z axis).
+
+    Consecutive samples are taken in groups spanning at most ``R / 8`` of path; each group
+    looks up the faces within ``REACH * R`` of its TCPs once (KD-tree over the centroids) and
+    evaluates the (sample, face) block with matrix products."""
+    cen = mesh.centroids()
+    nrm, _ = mesh.normals_areas()
+    p = np.asarray(xyz_mm, dtype=float) * 1e-3
+    K = p.shape[0]
+    film = np.zeros(cen.shape[0])
+    if K == 0:
+        return film
+    z = matrix_from_quaternion(np.asarray(quat, dtype=float))[:, :, 2]
+    nozzle = p - gun.standoff * z
+    tree = cKDTree(cen)
+    cen2 = np.einsum("ij,ij->i", cen, cen)
+    seg = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    group = np.floor(seg / (0.125 * gun.radius)).astype(np.int64)
+    group = group * 4096 + np.arange(K) // _GROUP_MAX  # and at most _GROUP_MAX samples
+    cuts = np.flatnonzero(np.diff(group)) + 1
+    rc2_per_h2 = (gun.radius / gun.standoff) ** 2
+    expo = gun.beta - 1.0
+    cen32 = cen.astype(np.float32)
+    nrm32 = nrm.astype(np.float32)
+    cen2_32 = cen2.astype(np.float32)
+    rate0 = np.float32(gun.peak_rate * gun.standoff ** 2 * period)
+    for idx in np.split(np.arange(K), cuts):
+        pc = p[idx]
+        mid = pc.mean(axis=0)
+        rad = REACH * gun.radius + float(np.max(np.linalg.norm(pc - mid, axis=1)))
+        f = np.asarray(tree.query_ball_point(mid, rad), dtype=np.int64)
+        if f.size == 0:
+            continue
+        zz = z[idx].T.astype(np.float32)                                     # [3, S]
+        nz = nozzle[idx]
+        cf = cen32[f]
+        # Dense float32 blocks [F, S] (the film needs 1e-4 relative; float32 gives 1e-7),
+        # computed in place: this loop is memory-bound.
+        h = cf @ zz
+        h -= np.einsum("ij,ij->i", nz, z[idx]).astype(np.float32)[None, :]
+        d2 = cf @ nz.T.astype(np.float32)
+        d2 *= -2.0
+        d2 += cen2_32[f][:, None]
+        d2 += np.einsum("ij,ij->i", nz, nz).astype(np.float32)[None, :]   # |c - nozzle|^2
+        np.maximum(h, np.float32(1e-9), out=h)   # behind the nozzle: x < 0 below
+        hh = h * h
+        d2 -= hh                                  # r^2
+        d2 /= hh                                  # (r / h)^2
+        np.multiply(d2, np.float32(-1.0 / rc2_per_h2), out=d2)
+        d2 += 1.0                                 # x = 1 - (r / r_cone)^2
+        np.maximum(d2, 0.0, out=d2)
+        np.power(d2, np.float32(expo), out=d2)
+        d2 /= hh                                  # (h0 / h)^2 without h0^2 (in rate0)
+        cosg = np.abs(nrm32[f] @ zz)
+        d2 *= cosg
+        film[f] += rate0 * d2.sum(axis=1, dtype=np.float64)
+    return film
+
+
+def _face_area(mesh: Mesh) -> float:
+    _, area = mesh.normals_areas()
+    return float(np.median(area)) if area.size else 0.0
+
+
+@dataclass
+class FilmFigures:
+    """Film statistics over the painted area (module docstring): ``mean`` (um), ``spread``
+    (std / mean), ``p5``, ``p95`` (um), ``area`` (m^2), ``area_below`` (m^2 under
+    ``minimum`` um) and the ``minimum`` used."""
+
+    mean: float
+    spread: float
+    p5: float
+    p95: float
+    area: float
+    area_below: float
+    minimum: float
+
+
+def painted(mesh: Mesh, xyz_mm: FloatArray, gun: Gun) -> NDArray[np.bool_]:
+    """Faces within ``R / 2`` of the TCP trace ``xyz_mm[K, 3]`` (mm)."""
+    tree = cKDTree(np.asarray(xyz_mm, dtype=float) * 1e-3)
+    d, _ = tree.query(mesh.centroids(), k=1)
+    return np.asarray(d <= 0.5 * gun.radius, dtype=bool)
+
+
+def film_figures(film: FloatArray, mesh: Mesh, mask: NDArray[np.bool_],
+                 minimum: float | None = None) -> FilmFigures:
+    """Area-weighted figures of ``film`` (um per face) over the faces ``mask``; ``minimum``
+    (um) defaults to 80 % of the mean film."""
+    _, area = mesh.normals_areas()
+    w = area[mask]
+    f = film[mask]
+    if w.sum() <= 0:
+        raise UserError("the painted area is empty: the trajectory never comes near the mesh")
+    mean = float(np.average(f, weights=w))
+    std = float(math.sqrt(np.average((f - mean) ** 2, weights=w)))
+    order = np.argsort(f)
+    cw = np.cumsum(w[order]) / w.sum()
+    p5 = float(f[order][np.searchsorted(cw, 0.05)])
+    p95 = float(f[order][min(np.searchsorted(cw, 0.95), f.size - 1)])
+    m = 0.8 * mean if minimum is None else float(minimum)
+    return FilmFigures(mean=mean, spread=std / mean if mean > 0 else math.nan, p5=p5, p95=p95,
+                       area=float(w.sum()), area_below=float(w[f < m].sum()), minimum=m)
+
+
+def film_csv(mesh: Mesh, film: FloatArray, mask: NDArray[np.bool_]) -> str:
+    """Per face: centroid x, y, z (mm), the map coordinates u, v (mm), film (um), painted."""
+    cen = mesh.centroids() * 1e3
+    uv = mesh.uv[mesh.faces].mean(axis=1) * 1e3
+    data = np.column_stack([cen, uv, film, mask.astype(float)])
+    row = ",".join(["%.3f"] * 5 + ["%.4f", "%d"])
+    body = "\n".join([row] * data.shape[0]) % tuple(data.ravel()) if data.shape[0] else ""
+    return "x,y,z,u,v,film_um,painted\n" + body + "\n"
+
+
+def write_film_csv(path: str | Path, mesh: Mesh, film: FloatArray,
+                   mask: NDArray[np.bool_]) -> None:
+    """:func:`film_csv` written atomically."""
+    atomic_write_text(path, film_csv(mesh, film, mask))
