@@ -22,6 +22,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="directory for modules, logs and plots (default: rapidgen-demo)")
     parser.add_argument("--samples", type=int, default=5000, metavar="N",
                         help="Monte Carlo samples of the fit (default 5000)")
+    parser.add_argument("--fast", type=float, default=1000.0, metavar="MM_S",
+                        help="the faster of the two cycle runs per strategy, TCP mm/s "
+                             "(default 1000; the other is the program's v500)")
+    parser.add_argument("--mesh", metavar="FILE.stl",
+                        help="surface for the paint film (default: the door's skin)")
+    parser.add_argument("--gun", metavar="GUN.json",
+                        help="spray model file (default: the built-in, assumed gun)")
     parser.add_argument("-q", "--quiet", action="store_true", help="print the summary only")
 
 
@@ -33,7 +40,8 @@ def run(args: argparse.Namespace) -> int:
     t_start = time.perf_counter()
     out = Path(args.output)
     with console.status("running the pipeline on the car door"):
-        rep = run_demo(out, samples=args.samples, quiet=args.quiet, log=console.log)
+        rep = run_demo(out, samples=args.samples, quiet=args.quiet, log=console.log,
+                       fast_mm_s=args.fast, mesh_file=args.mesh, gun_file=args.gun)
     if not args.quiet:
         print(format_report(rep.fit, str(rep.model_file)))
     print(summary_table(rep.rows,

@@ -37,7 +37,7 @@ def make_controller(args: argparse.Namespace) -> Controller:
     """The controller behind the motion instructions: the IRB 140 controller model
     (:class:`rapidgen.controller.IRB140Controller`, 4 ms interpolation, start at the robot
     file's home), which keeps the joint log that ``--log`` writes."""
-    return IRB140Controller(log=args.log is not None)
+    return IRB140Controller()
 
 
 def _write_log(args: argparse.Namespace, controller: Controller) -> None:
@@ -45,6 +45,9 @@ def _write_log(args: argparse.Namespace, controller: Controller) -> None:
     controller's warnings (RobotWare-style events such as 50024) on stderr."""
     if not isinstance(controller, IRB140Controller):
         return
+    from rapidgen.sim.cycle import run_summary
+
+    sys.stderr.write(f"rapidgen run: {run_summary(controller)}\n")
     for pos, message in controller.warnings:
         sys.stderr.write(f"{pos}: warning: {message}\n")
     if args.log is not None:

@@ -30,6 +30,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="interpolation period in ms (default 4, the controller's)")
     parser.add_argument("--speed", type=float, default=250.0, metavar="MM_S",
                         help="TCP speed in mm/s for a path without times (default 250)")
+    parser.add_argument("--fast", type=float, default=1000.0, metavar="MM_S",
+                        help="the faster of the two cycle runs per strategy, TCP mm/s (default "
+                             "1000; the other is the generated program's v500). --speed keeps "
+                             "its meaning: the TCP speed of a path without times")
+    parser.add_argument("--mesh", metavar="FILE.stl",
+                        help="surface for the paint film: a triangle mesh (STL, OBJ, PLY) in mm, "
+                             "base frame (default: the door's skin, or a surface through the "
+                             "path's targets)")
+    parser.add_argument("--gun", metavar="GUN.json",
+                        help="spray model file (default: the built-in, assumed gun)")
+    parser.add_argument("--no-cycle", action="store_true",
+                        help="skip the per-strategy cycle runs and the paint film")
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--log", metavar="JOINTS.csv",
                        help="an existing joint log of the program run ('rapidgen run --log') "
@@ -42,7 +54,9 @@ def run(args: argparse.Namespace) -> int:
     """Run ``rapidgen simulate``; prints the summary table and the files written."""
     out = Path(args.output)
     report = run_simulation(args.model, args.path, out, args.dt, args.speed, args.log,
-                            execute=not args.no_execute)
+                            execute=not args.no_execute,
+                            fast_mm_s=None if args.no_cycle else args.fast,
+                            mesh_file=args.mesh, gun_file=args.gun)
     rows = report["rows"]
     assert isinstance(rows, list)
     print(summary_table(rows, "rapidgen simulate: phi = 0 vs fit vs maximum"))

@@ -40,8 +40,8 @@ from rapidgen.sim.controller import IRB140Controller, JointLog
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["SLOW_FRACTION", "CycleFigures", "StrategyLike", "cycle_rows", "cycle_table",
-           "strategy_cycle"]
+__all__ = ["SLOW_FRACTION", "CycleFigures", "StrategyLike", "cycle_rows", "cycle_summary",
+           "cycle_table", "run_summary", "strategy_cycle"]
 
 #: "Below the programmed speed" means below this fraction of it.
 SLOW_FRACTION = 0.95
@@ -166,8 +166,35 @@ def strategy_cycle(strategy: StrategyLike, tool_T: FloatArray, robot: Robot,
     fig.min_speed_t = float(log.t[on][k] - t_path)
     fig.min_speed_xyz = (float(xyz[k, 0]), float(xyz[k, 1]), float(xyz[k, 2]))
     fig.min_speed_limit = motion.limit_name(int(log.limit[on][k]))
-    fig.log = log
+    fig.log = JointLog(t=log.t[on] - t_path, joints=log.joints[on], xyz=xyz, quat=log.quat[on],
+                       manipulability=log.manipulability[on], tcp_speed=v,
+                       limit=log.limit[on])
     return fig
+
+
+def run_summary(controller: IRB140Controller) -> str:
+    """One line on a finished run: the cycle time, the share of the path (by length) where a
+    limit (an axis or the robot's TCP limits) holds the TCP below the programmed speed, and
+    the lowest speed there, when and which limit."""
+    controller.finish()
+    log = controller.joint_log()
+    n = len(controller.motions)
+    head = f"cycle time {controller.now:.3f} s, {n} motion{'s' * (n != 1)}"
+    if len(log) < 2:
+        return head
+    step = np.linalg.norm(np.diff(log.xyz, axis=0), axis=1)
+    step = np.concatenate([[0.0], step])
+    total = float(step.sum())
+    held = log.limit > 0
+    share = float(step[held].sum() / total) if total > 0 else 0.0
+    out = f"{head}; limits hold the TCP below the programmed speed on {share:.1%} of the path"
+    # Interior rows only: every motion starts and stops at rest.
+    inner = held & (log.tcp_speed > 0.0)
+    if inner.any():
+        k = int(np.flatnonzero(inner)[np.argmin(log.tcp_speed[inner])])
+        out += (f" (lowest {log.tcp_speed[k]:.0f} mm/s at t = {log.t[k]:.3f} s, "
+                f"{motion.limit_name(int(log.limit[k]))})")
+    return out
 
 
 def cycle_table(strategies: Iterable[StrategyLike], tool_T: FloatArray, robot: Robot,

@@ -63,7 +63,8 @@ def path_module_text() -> str:
 
 
 def run_demo(out: Path, samples: int = 5000, quiet: bool = False,
-             log: Callable[[str], None] | None = None) -> DemoReport:
+             log: Callable[[str], None] | None = None, fast_mm_s: float = 1000.0,
+             mesh_file: str | None = None, gun_file: str | None = None) -> DemoReport:
     """Run the pipeline into ``out``; ``log`` receives one line per finished stage."""
     def say(msg: str) -> None:
         if log is not None:
@@ -92,7 +93,8 @@ def run_demo(out: Path, samples: int = 5000, quiet: bool = False,
     say("baked program generated")
 
     report = programs.run_simulation(str(model_file), None, out, 4.0, 250.0, None,
-                                     execute=True, quiet=True)
+                                     execute=True, quiet=True, fast_mm_s=fast_mm_s,
+                                     mesh_file=mesh_file, gun_file=gun_file)
     files_sim = report["files"]
     assert isinstance(files_sim, list)
     written += files_sim

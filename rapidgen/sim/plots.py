@@ -214,3 +214,29 @@ def plot_all(sim: Simulation, out_dir: Path, executed: Mapping[str, FloatArray |
     if executed is not None:
         out["executed"] = plot_executed(sim, executed, out_dir / "executed.png")
     return out
+
+
+def plot_film(mesh: object, maps: dict[str, tuple[FloatArray, NDArray[np.bool_]]],
+              file: Path) -> Path:
+    """Film thickness maps (um) side by side, one per strategy, over the mesh's flat
+    coordinates (mm); faces outside the painted area are shown pale."""
+    from rapidgen.sim.film import Mesh
+
+    assert isinstance(mesh, Mesh)
+    n = len(maps)
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.8), squeeze=False)
+    uv = mesh.uv * 1000.0
+    vmax = max(float(np.percentile(t[m], 99)) if m.any() else 1.0 for t, m in maps.values())
+    im = None
+    for ax, (label, (thick, mask)) in zip(axes[0], maps.items(), strict=True):
+        shown = np.where(mask, thick, np.nan)
+        im = ax.tripcolor(uv[:, 0], uv[:, 1], mesh.faces, facecolors=shown, cmap="viridis",
+                          vmin=0.0, vmax=vmax)
+        ax.set_title(label, fontsize=9)
+        ax.set_aspect("equal")
+        ax.set_xlabel("mm")
+    if im is not None:
+        fig.colorbar(im, ax=list(axes[0]), label="film (um)", shrink=0.8)
+    fig.suptitle("Paint film over the painted area (within R/2 of the TCP trace)", fontsize=10)
+    return _save(fig, file)

@@ -98,11 +98,24 @@ def execute_program(model_file: str | Path, path_file: str | Path | None, out_di
     return result.log.columns(), [m.name for m in mods] + [log_path.name]
 
 
+#: The TCP speed (mm/s) of the generated painting program (``generate``'s default v500): the
+#: "programmed speed" of the per-strategy cycle figures.
+PROGRAM_SPEED = 500.0
+
+
 def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms: float,
                    speed_mm_s: float, log_file: str | None, execute: bool,
-                   quiet: bool = False) -> dict[str, object]:
+                   quiet: bool = False, fast_mm_s: float | None = 1000.0,
+                   mesh_file: str | None = None, gun_file: str | None = None,
+                   film: bool = True) -> dict[str, object]:
     """Simulate, optionally execute the generated program, write all files; returns a report
-    with the summary and the files written."""
+    with the summary and the files written.
+
+    With ``fast_mm_s`` (mm/s; None: skip) every strategy's program also runs on the controller
+    at :data:`PROGRAM_SPEED` and at ``fast_mm_s`` (:mod:`rapidgen.sim.cycle`, ``cycle.json``)
+    and, with ``film``, leaves a paint film (:mod:`rapidgen.sim.film`; ``mesh_file``, a
+    triangle mesh in mm, else the door's or a surface through the path; ``gun_file``, else the
+    default gun): ``film.png``, ``film_<strategy>.csv`` and the figures in ``cycle.json``."""
     from rapidgen.fileio import staging_dir
     from rapidgen.fit.modelfile import load_model
     from rapidgen.paths.cardoor import car_door_path
@@ -141,7 +154,67 @@ def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms:
                    for k, v in sim.summary.items()}
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         plots = plot_all(sim, tmp, executed, door=path_file is None)
-        written = sorted([*files, *program_files, "summary.json",
+        extra_rows: list[tuple[str, str]] = []
+        extra_files: list[str] = []
+        if fast_mm_s is not None:
+            extra_rows, extra_files = _cycle_and_film(model, robot, path, path_file is None,
+                                                      tmp, fast_mm_s, mesh_file, gun_file,
+                                                      film)
+        written = sorted([*files, *program_files, "summary.json", *extra_files,
                           *(p.name for p in plots.values())])
-    return {"summary": sim.summary, "rows": sim_mod.summary_rows(sim),
+    return {"summary": sim.summary, "rows": sim_mod.summary_rows(sim) + extra_rows,
             "files": [out_dir / n for n in written], "simulation": sim}
+
+
+def _cycle_and_film(model: object, robot: object, path: object, door: bool, out: Path,
+                    fast_mm_s: float, mesh_file: str | None, gun_file: str | None,
+                    with_film: bool) -> tuple[list[tuple[str, str]], list[str]]:
+    """Per-strategy cycle figures and paint film into ``out``: rows for the terminal and the
+    files written."""
+    from rapidgen.fit.strategies import strategy_targets
+    from rapidgen.robot.tooldata import parse_tooldata
+    from rapidgen.sim import cycle
+    from rapidgen.sim import film as film_mod
+    from rapidgen.sim.plots import plot_film
+
+    if not (1.0 <= fast_mm_s <= 7000.0):
+        raise UserError(f"--fast {fast_mm_s:g} mm/s is out of range: give 1 to 7000 mm/s")
+    strategies = strategy_targets(model, path, robot=robot)  # type: ignore[arg-type]
+    tool_T = parse_tooldata(model.tooldata, source="model tooldata").tframe  # type: ignore[attr-defined]
+    figs = cycle.cycle_table(strategies.values(), tool_T, robot,  # type: ignore[arg-type]
+                             [PROGRAM_SPEED, fast_mm_s])
+    rows = cycle.cycle_rows(figs)
+    records = cycle.cycle_summary(figs)
+    files = ["cycle.json"]
+    if with_film:
+        gun = film_mod.load_gun(gun_file)
+        if mesh_file is not None:
+            mesh = film_mod.load_mesh(mesh_file)
+        elif door:
+            mesh = film_mod.door_mesh(cell=0.006)
+        else:
+            mesh = film_mod.path_mesh(path.p, margin=gun.radius, cell=0.006)  # type: ignore[attr-defined]
+        maps: dict[str, object] = {}
+        for f, rec in zip(figs, records, strict=True):
+            if f.log is None:
+                continue
+            thick = film_mod.film_thickness(gun, mesh, f.log.xyz, f.log.quat, 0.004)
+            mask = film_mod.painted(mesh, f.log.xyz, gun)
+            ff = film_mod.film_figures(thick, mesh, mask)
+            rec["film"] = {"mean_um": ff.mean, "spread": ff.spread, "p5_um": ff.p5,
+                           "p95_um": ff.p95, "painted_area_m2": ff.area,
+                           "area_below_minimum_m2": ff.area_below, "minimum_um": ff.minimum}
+            rows.append((f"  film, {f.label} at v{f.speed_mm_s:g}",
+                         f"mean {ff.mean:.1f} um, std/mean {ff.spread:.1%}, 5-95% "
+                         f"{ff.p5:.1f}..{ff.p95:.1f} um, {ff.area_below:.3f} of "
+                         f"{ff.area:.3f} m^2 below {ff.minimum:.1f} um"))
+            if f.speed_mm_s == PROGRAM_SPEED:
+                name = f"film_{f.name}.csv"
+                (out / name).write_text(film_mod.film_csv(mesh, thick, mask))
+                files.append(name)
+                maps[f.label] = (thick, mask)
+        if maps:
+            plot_film(mesh, maps, out / "film.png")  # type: ignore[arg-type]
+            files.append("film.png")
+    (out / "cycle.json").write_text(json.dumps(records, indent=2) + "\n")
+    return rows, files
