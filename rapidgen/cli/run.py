@@ -17,7 +17,7 @@ from rapidinterp.errors import RapidError
 from rapidinterp.evaluator import DEFAULT_STEP_BUDGET
 
 from rapidgen.errors import SourcePos, UserError
-from rapidgen.sim.controller import IRB140Controller
+from rapidgen.sim.controller import IRB140Controller, finish_run
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -72,6 +72,8 @@ def run(args: argparse.Namespace) -> int:
         prog = load_files(args.files, controller=controller, output=out,
                           step_budget=args.max_steps)
         result = prog.run(args.entry)
+        if isinstance(controller, IRB140Controller):
+            finish_run(controller)  # the motions queued behind the last zone point
     except RapidError as exc:
         sys.stdout.flush()
         sys.stderr.write(exc.format() + "\n")

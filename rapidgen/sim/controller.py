@@ -131,6 +131,8 @@ FloatArray = NDArray[np.float64]
 
 __all__ = [
     "DEFAULT_PERIOD",
+    "CornerError",
+    "finish_run",
     "LOG_COLUMNS",
     "ORIENT_SLIGHT",
     "ORIENT_UNUSABLE",
@@ -166,6 +168,29 @@ _MAX_RESAMPLE = 6
 _STEP_TOL = 1e-3
 # Quadrant boundary tolerance of a confdata match (rad): far below any programmable precision.
 _QUADRANT_TOL = 1e-7
+
+
+class CornerError(ControllerError):
+    """A corner path (zone blend) that the arm cannot follow, found when the chain is
+    planned: ``pos`` is the zone instruction's position (the error surfaces at the instruction
+    that ends the chain, or at the program's end: :meth:`IRB140Controller.finish`)."""
+
+    def __init__(self, errname: str, message: str, pos: Pos) -> None:
+        super().__init__(errname, message)
+        self.pos = pos
+
+
+def finish_run(controller: IRB140Controller) -> None:
+    """:meth:`IRB140Controller.finish` after a program's end, with a corner path error raised
+    as a :class:`rapidinterp.errors.RapidRuntimeError` at the zone instruction's position."""
+    from rapidinterp.errors import RapidRuntimeError
+    from rapidinterp.values import ERROR_NUMBERS
+
+    try:
+        controller.finish()
+    except CornerError as exc:
+        raise RapidRuntimeError(exc.message, exc.pos, exc.errname,
+                                ERROR_NUMBERS.get(exc.errname, 0)) from None
 
 
 @dataclass
@@ -553,48 +578,37 @@ class IRB140Controller(Controller):
     # ------------------------------------------------------------------------------ look-ahead
     def _queue(self, seg: motion.Segment, rec: MotionRecord, tool_idx: int, what: str,
                q_before: FloatArray) -> None:
-        """Queue a validated Cartesian segment that starts at joints ``q_before`` (rad); check
-        the corner path it makes with the previous one (reach, axis ranges, singularities) so
-        that an error is raised at this instruction."""
+        """Queue a validated Cartesian segment that starts at joints ``q_before`` (rad). The
+        corner paths are checked when the chain is planned (:meth:`_flush`)."""
         if self._pending and tool_idx != self._pending_tool:
             self._flush()
         if not self._pending:
             self._pending_q0 = q_before.copy()
             self._pending_tool = tool_idx
-        elif self._pending[-1].zone > 0.0:
-            self._check_corner(self._pending[-1], seg, what, q_before)
         self._pending.append(seg)
         self._pending_rec.append(rec)
 
-    def _check_corner(self, prev: motion.Segment, seg: motion.Segment, what: str,
-                      q_corner: FloatArray) -> None:
-        chain = motion.Chain([prev, seg])
-        if chain.corner_r[0] <= 0.0:
+    def _check_corners(self, plan: motion.Plan, recs: list[MotionRecord]) -> None:
+        """Axis ranges and singularities along the blended parts of a planned chain (the
+        exact parts were checked when their instructions ran)."""
+        k = np.flatnonzero(plan.grid_blend)
+        if k.size == 0:
             return
-        T, idx, P, _ = chain.tool0_poses(chain.window(0, 33))
-        q8 = kinematics.ik(self.robot, T)
-        qb = q8[np.arange(T.shape[0]), chain.branch[idx]]
-        where = (f"the corner path of the zone before it (blend radius "
-                 f"{chain.corner_r[0] / _MM:.2f} mm)")
-        if np.isnan(qb).any():
-            k = int(np.argmax(np.isnan(qb).any(axis=1)))
-            raise ControllerError("ERR_OUTSIDE_REACH",
-                                  f"{what}: 50050 Position outside reach: {where} leaves the "
-                                  f"arm's reach at TCP {_fmt(P[k] / _MM)} mm in world")
-        steps = _wrap(np.diff(qb, axis=0))
-        path = np.empty_like(qb)
-        path[0] = q_corner + _wrap(qb[0] - q_corner)
-        path[1:] = path[0] + np.cumsum(steps, axis=0)
-        viol = self._range_violation(path)
+        q = plan.grid_q[k]
+        viol = self._range_violation(q)
+        sing = self._singular(q)
+        if viol is None and sing is None:
+            return
         if viol is not None:
-            _, j, value, excess = viol
-            raise ControllerError("ERR_ROBLIMIT", f"{what}: {where}: "
-                                  f"{self._range_message(j, value, excess)}")
-        sing = self._singular(path)
-        if sing is not None:
-            k, why = sing
-            raise ControllerError("ERR_ROBLIMIT", f"{what}: {where}: {why} (TCP "
-                                  f"{_fmt(P[k] / _MM)} mm in world)")
+            i, j, value, excess = viol
+            why, errname = self._range_message(j, value, excess), "ERR_ROBLIMIT"
+        else:
+            assert sing is not None
+            i, why = sing
+            errname = "ERR_ROBLIMIT"
+        rec = recs[int(plan.grid_seg[k[i]])]
+        raise CornerError(errname, f"the corner path at the zone of {rec.kind} at {rec.pos}: "
+                                   f"{why}", rec.pos)
 
     def _flush(self) -> None:
         """Plan and execute the queued chain (:mod:`rapidgen.sim.motion`): split at corners
@@ -613,10 +627,13 @@ class IRB140Controller(Controller):
             try:
                 plan = motion.plan_chain(self.robot, chain, self.q, self.limits, self.period,
                                          with_samples=True)
-            except ValueError as exc:
-                rec = recs[a]
-                raise ControllerError("ERR_OUTSIDE_REACH",
-                                      f"{rec.kind} at {rec.pos}: {exc}") from None
+            except motion.PathError as exc:
+                rec = recs[a + exc.segment]
+                raise CornerError("ERR_OUTSIDE_REACH",
+                                  f"50050 Position outside reach: the corner path at the zone "
+                                  f"of {rec.kind} at {rec.pos}: {exc} (TCP "
+                                  f"{_fmt(exc.where / _MM)} mm in world)", rec.pos) from None
+            self._check_corners(plan, recs[a:b])
             t0 = self.now
             n = plan.q.shape[0]
             # Rows (end of each period) that fall into each segment's programmed span.
@@ -641,7 +658,9 @@ class IRB140Controller(Controller):
     def finish(self) -> None:
         """Execute the motions still queued (the last zone point becomes a stop point, as at
         a program's end). :meth:`joint_log` calls it; call it before reading :attr:`now` or
-        :attr:`motions` after a run."""
+        :attr:`motions` after a run. A corner path that cannot be followed raises
+        :class:`CornerError`; :func:`finish_run` turns it into the interpreter's positioned
+        error."""
         self._flush()
 
     def joint_log(self) -> JointLog:

@@ -63,6 +63,7 @@ __all__ = [
     "LIMIT_NAMES",
     "Chain",
     "Limits",
+    "PathError",
     "Plan",
     "Segment",
     "limit_name",
@@ -428,30 +429,44 @@ def parameterise(tau: FloatArray, q: FloatArray, P: FloatArray, rho: FloatArray,
     gb_ok = g > 1e-12
     hb = np.where(gb_ok, h, _BIG)
     gb = np.where(gb_ok, g, 1.0)
-    xv = np.minimum(x_vel, _BIG).tolist()
+    xvn = np.minimum(x_vel, _BIG)
+    xv = xvn.tolist()
+    # Only lines that can bind are visited: in the backward pass a line whose bound at
+    # B_{k+1} = 0 is already above x_vel_k never binds (most points at the programmed speed).
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        cand_b = gb_ok & (hb / gb < xvn[:-1, None])
+    kb, jb = np.nonzero(cand_b)
+    lo_b = np.searchsorted(kb, np.arange(K - 1), side="left").tolist()
+    hi_b = np.searchsorted(kb, np.arange(K - 1), side="right").tolist()
+    hbv = hb[kb, jb].tolist()
+    gbv = gb[kb, jb].tolist()
     B = [0.0] * K
     B[-1] = min(xv[-1], x_end)
-    n_c = h.shape[1]
-    rows_b = np.column_stack([hb, gb]).tolist()
     for k in range(K - 2, -1, -1):
-        r = rows_b[k]
         nxt = B[k + 1]
         best = xv[k]
-        for j in range(n_c):
-            v = (nxt + r[j]) / r[n_c + j]
+        for m in range(lo_b[k], hi_b[k]):
+            v = (nxt + hbv[m]) / gbv[m]
             if v < best:
                 best = v
         B[k] = best if best > 0.0 else 0.0
-    # Forward: the greedy largest x_{k+1} under every upper line and B_{k+1}.
+    # Forward: the greedy largest x_{k+1} under every upper line and B_{k+1}; a line that
+    # stays above B_{k+1} for every x_k in [0, B_k] never binds.
+    Ba = np.asarray(B)
+    with np.errstate(invalid="ignore", over="ignore"):
+        cand_f = np.minimum(h, h + g * Ba[:-1, None]) < Ba[1:, None]
+    kf, jf = np.nonzero(cand_f)
+    lo_f = np.searchsorted(kf, np.arange(K - 1), side="left").tolist()
+    hi_f = np.searchsorted(kf, np.arange(K - 1), side="right").tolist()
+    hfv = h[kf, jf].tolist()
+    gfv = g[kf, jf].tolist()
     x = [0.0] * K
     x[0] = min(x_start, B[0])
-    rows_f = np.column_stack([h, g]).tolist()
     for k in range(K - 1):
-        r = rows_f[k]
         cur = x[k]
         best = B[k + 1]
-        for j in range(n_c):
-            v = r[j] + r[n_c + j] * cur
+        for m in range(lo_f[k], hi_f[k]):
+            v = hfv[m] + gfv[m] * cur
             if v < best:
                 best = v
         x[k + 1] = best if best > 0.0 else 0.0
@@ -480,13 +495,24 @@ def parameterise(tau: FloatArray, q: FloatArray, P: FloatArray, rho: FloatArray,
 # --------------------------------------------------------------------------- plans
 
 
+class PathError(ValueError):
+    """The blended path cannot be followed: ``segment`` (index in the chain) and the TCP
+    position ``where`` (m) of the first failing point."""
+
+    def __init__(self, segment: int, where: FloatArray, message: str) -> None:
+        super().__init__(message)
+        self.segment = segment
+        self.where = np.asarray(where, dtype=float)
+
+
 @dataclass
 class Plan:
     """A chain executed: per interpolation period (rows at the end of each period, the last
     one at the chain's end pose): ``q[N, 6]`` (rad), ``tcp_speed[N]`` (m/s), ``limit[N]`` codes,
     ``tau[N]`` (s); ``duration`` (s, the exact time to the end pose); ``t_corner[m + 1]``: when
     each segment's programmed span starts and the last one ends (s from the chain's start).
-    ``profile``: the solution on the grid."""
+    ``profile``: the solution on the grid; ``grid_q[K, 6]`` (rad), ``grid_seg[K]`` and
+    ``grid_blend[K]``: the joints, segment and blend flag at its points (for checks)."""
 
     q: FloatArray
     tcp_speed: FloatArray
@@ -495,6 +521,9 @@ class Plan:
     duration: float
     t_corner: FloatArray
     profile: Profile
+    grid_q: FloatArray = field(default_factory=lambda: np.zeros((0, 6)))
+    grid_seg: IntArray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    grid_blend: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool))
 
 
 def _steps(seconds: float, period: float) -> int:
@@ -539,7 +568,7 @@ def plan_chain(robot: Robot, chain: Chain, q_start: FloatArray, lim: Limits, per
     qb = _branch_joints(robot, T, chain.branch[seg])
     if np.isnan(qb).any():
         k = int(np.argmax(np.isnan(qb).any(axis=1)))
-        raise ValueError(f"the corner path leaves the arm's reach near segment {int(seg[k]) + 1}")
+        raise PathError(int(seg[k]), P[k], "the corner path leaves the arm's reach")
     q = np.empty_like(qb)
     q[0] = q_start + _wrap(qb[0] - q_start)
     q[1:] = q[0] + np.cumsum(_wrap(np.diff(qb, axis=0)), axis=0)
@@ -555,12 +584,14 @@ def plan_chain(robot: Robot, chain: Chain, q_start: FloatArray, lim: Limits, per
         q_out = _branch_joints(robot, T_out, chain.branch[seg_out])
         q_ref = np.column_stack([np.interp(ts, tau, q[:, j]) for j in range(6)])
         if np.isnan(q_out).any():
-            raise ValueError("the corner path leaves the arm's reach between grid points")
+            k = int(np.argmax(np.isnan(q_out).any(axis=1)))
+            raise PathError(int(seg_out[k]), chain.evaluate(ts[k:k + 1])[0][0],
+                            "the corner path leaves the arm's reach")
         q_out = q_ref + _wrap(q_out - q_ref)
     else:
         q_out = np.zeros((0, 6))
     return Plan(q=q_out, tcp_speed=speed, limit=limit, tau=ts, duration=prof.duration,
-                t_corner=t_corner, profile=prof)
+                t_corner=t_corner, profile=prof, grid_q=q, grid_seg=seg, grid_blend=blend)
 
 
 def plan_joint_move(robot: Robot, q0: FloatArray, q1: FloatArray, tau: float,

@@ -17,7 +17,7 @@ from rapidinterp.api import RunResult as InterpResult
 from rapidinterp.api import load_files, load_sources
 
 from rapidgen.robot.spec import Robot
-from rapidgen.sim.controller import DEFAULT_PERIOD, IRB140Controller, JointLog
+from rapidgen.sim.controller import DEFAULT_PERIOD, IRB140Controller, JointLog, finish_run
 
 __all__ = ["RunResult", "run_program", "run_sources"]
 
@@ -79,6 +79,7 @@ def run_sources(
 
 def _finish(result: InterpResult, controller: IRB140Controller,
             log_path: str | Path | None) -> RunResult:
+    finish_run(controller)
     log = controller.joint_log()
     if log_path is not None:
         log.write_csv(log_path)
