@@ -5,9 +5,23 @@ The path is a circle of radius 100 mm in a horizontal plane in front of the IRB 
 horizontal, as at home), programmed at the speed that makes one
 lap take 60 s; each MoveL then takes 60 ms, 15 interpolation periods of 4 ms, 15,000 in all.
 Reports the wall time to load (parse and check) the module, to run it with the joint log, to
-build the log and to write it as CSV. Target (issue 4): under 2 s for the run with logging.
+build the log and to write it as CSV. Target (issues 4 and 14): under 2 s for the run with
+logging, now with the motion planned under the axis speed and acceleration limits and z1 corner
+blends (the whole program is one chain of 1,000 blended segments).
 
-Run: ``python benchmarks/controller.py [--targets 1000] [--seconds 60] [--repeat 3]``
+``--compare`` also times the time-parameterisation alone on that chain's planning grid against
+two libraries, on the same grid and limits (axis speeds and accelerations, the programmed speed
+as the speed bound of a seventh coordinate, tau itself):
+
+- ``toppra`` (TOPP-RA, the reachability method this controller's own pass follows): its
+  ``TOPPRA`` with ``JointVelocityConstraint`` and ``JointAccelerationConstraint`` over a
+  ``SplineInterpolator`` of the grid's joints;
+- ``ruckig`` (jerk-limited online trajectory generation): it plans state-to-state motions, not
+  along a given path, so it can only drive the path coordinate tau with one constant bound;
+  the tightest bound over the path (the joint speed and acceleration limits divided by the
+  largest |dq/dtau|, |d2q/dtau2|) gives a profile that is valid everywhere but slow.
+
+Run: ``python benchmarks/controller.py [--targets 1000] [--seconds 60] [--repeat 3] [--compare]``
 """
 
 from __future__ import annotations
@@ -19,12 +33,16 @@ import time
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 from rapidinterp.api import load_sources
 
 from rapidgen.robot import kinematics
 from rapidgen.robot.rotations import matrix_from_quaternion
 from rapidgen.robot.spec import load_robot
+from rapidgen.sim import motion
 from rapidgen.sim.controller import IRB140Controller
+
+FloatArray = NDArray[np.float64]
 
 
 def program(n: int, seconds: float) -> str:
@@ -68,6 +86,8 @@ def main() -> None:
     ap.add_argument("--targets", type=int, default=1000)
     ap.add_argument("--seconds", type=float, default=60.0)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--compare", action="store_true",
+                    help="time the parameterisation against toppra and ruckig")
     args = ap.parse_args()
     text = program(args.targets, args.seconds)
     best: dict[str, float] = {}
@@ -93,6 +113,96 @@ def main() -> None:
     for k, v in best.items():
         print(f"  {k:8s} {v:7.3f} s  (best of {args.repeat})")
     print(f"target: run with logging under 2 s -> {'met' if best['run+log'] < 2.0 else 'MISSED'}")
+    if args.compare:
+        compare(text, "the 1,000-target circle")
+        compare(singular_line(), "a line at v2000 near the wrist singularity (axis 5 at 3 deg)")
+
+
+def singular_line() -> str:
+    """MoveL at v2000 from joints [-15, 10, 10, 0, 3, 0] deg to the TCP position of
+    [15, 10, 10, 0, 3, 0] with the start orientation: axes 4 and 6 race, the limits bind."""
+    robot = load_robot("irb140")
+    T0 = kinematics.fk(robot, np.radians([-15.0, 10, 10, 0, 3, 0]))
+    T1 = kinematics.fk(robot, np.radians([15.0, 10, 10, 0, 3, 0]))
+    from rapidgen.robot.rotations import quaternion_from_matrix
+
+    qt = quaternion_from_matrix(T0[:3, :3])
+    c = kinematics.confdata(robot, np.radians([-15.0, 10, 10, 0, 3, 0]))
+    p = T1[:3, 3] * 1000.0
+    return ("MODULE Sing\n  PROC main()\n"
+            "    MoveAbsJ [[-15,10,10,0,3,0],[9E9,9E9,9E9,9E9,9E9,9E9]], v1000, fine, tool0;\n"
+            "    ConfL \\Off;\n"
+            f"    MoveL [[{p[0]:.4f},{p[1]:.4f},{p[2]:.4f}],[{qt[0]:.9f},{qt[1]:.9f},"
+            f"{qt[2]:.9f},{qt[3]:.9f}],[{c[0]},{c[1]},{c[2]},{c[3]}],[9E9,9E9,9E9,9E9,9E9,"
+            "9E9]], v2000, fine, tool0;\n  ENDPROC\nENDMODULE\n")
+
+
+def compare(text: str, what: str) -> None:
+    """The parameterisation alone: own reachability passes, toppra and ruckig (docstring)."""
+    captured: list[tuple[FloatArray, FloatArray, FloatArray, FloatArray]] = []
+    inner = motion.parameterise
+
+    def spy(tau, q, P, rho, lim, x_start=0.0, x_end=0.0):  # type: ignore[no-untyped-def]
+        captured.append((tau, q, P, rho))
+        return inner(tau, q, P, rho, lim, x_start, x_end)
+
+    motion.parameterise = spy  # type: ignore[assignment]
+    try:
+        ctl = IRB140Controller()
+        load_sources({"bench.mod": text}, controller=ctl).run("main")
+        ctl.finish()
+    finally:
+        motion.parameterise = inner  # type: ignore[assignment]
+    tau, q, P, rho = max(captured, key=lambda c: c[0].size)
+    lim = ctl.limits
+    print(f"\n{what}: parameterisation of the longest chain, {tau.size} grid points, "
+          f"{tau[-1]:.3f} s programmed")
+    t0 = time.perf_counter()
+    own = inner(tau, q, P, rho, lim)
+    t_own = time.perf_counter() - t0
+    print(f"  own reachability passes  {t_own:7.3f} s   duration {own.duration:8.3f} s")
+    try:
+        import toppra
+        import toppra.algorithm as algo
+        import toppra.constraint as constraint
+    except ImportError:
+        print("  toppra                   not installed (pip install '.[bench]')")
+    else:
+        toppra.setup_logging("WARNING")
+        # Joints and tau itself (speed bound: the programmed speed, dtau/dt <= 1 / rho).
+        way = np.column_stack([q, tau])
+        vl = np.concatenate([lim.qd_max * lim.margin, [1.0 / float(rho.max())]])
+        al = np.concatenate([lim.qdd_max * lim.margin, [1e9]])
+        t0 = time.perf_counter()
+        path = toppra.SplineInterpolator(tau, way)
+        inst = algo.TOPPRA([constraint.JointVelocityConstraint(vl),
+                            constraint.JointAccelerationConstraint(al)], path,
+                           gridpoints=tau, parametrizer="ParametrizeConstAccel")
+        traj = inst.compute_trajectory(0.0, 0.0)
+        t_tp = time.perf_counter() - t0
+        dur = float(traj.duration) if traj is not None else float("nan")
+        print(f"  toppra 0.6 TOPPRA        {t_tp:7.3f} s   duration {dur:8.3f} s   "
+              f"({t_tp / t_own:.1f} x own time)")
+    try:
+        import ruckig
+    except ImportError:
+        print("  ruckig                   not installed (pip install '.[bench]')")
+        return
+    dq = np.abs(np.gradient(q, tau, axis=0))
+    ddq = np.abs(np.gradient(np.gradient(q, tau, axis=0), tau, axis=0))
+    v_b = float(min(1.0, np.min(lim.qd_max * lim.margin / np.maximum(dq.max(axis=0), 1e-12))))
+    a_b = float(np.min(lim.qdd_max * lim.margin / np.maximum(dq.max(axis=0) + ddq.max(axis=0)
+                                                              * v_b * v_b, 1e-12)))
+    t0 = time.perf_counter()
+    otg = ruckig.Ruckig(1)
+    inp = ruckig.InputParameter(1)
+    inp.current_position, inp.target_position = [0.0], [float(tau[-1])]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [v_b], [a_b], [1e3 * a_b]
+    out_traj = ruckig.Trajectory(1)
+    otg.calculate(inp, out_traj)
+    t_rk = time.perf_counter() - t0
+    print(f"  ruckig, tau with the tightest constant bound {t_rk:7.4f} s   duration "
+          f"{out_traj.duration:8.3f} s   (dtau/dt <= {v_b:.3f}, d2tau/dt2 <= {a_b:.2f})")
 
 
 if __name__ == "__main__":

@@ -59,7 +59,7 @@ _RATE = {"um/s": 1.0}
 #: Faces farther than REACH * R from the TCP get no paint (module docstring).
 REACH = 1.25
 # Samples in one vectorised group at most (bounds the memory of one block).
-_GROUP_MAX = 64
+_GROUP_MAX = 16
 
 
 @dataclass(frozen=True)
@@ -272,7 +272,7 @@ def film_thickness(gun: Gun, mesh: Mesh, xyz_mm: FloatArray, quat: FloatArray,
     tree = cKDTree(cen)
     cen2 = np.einsum("ij,ij->i", cen, cen)
     seg = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
-    group = np.floor(seg / (0.125 * gun.radius)).astype(np.int64)
+    group = np.floor(seg / (0.0625 * gun.radius)).astype(np.int64)
     group = group * 4096 + np.arange(K) // _GROUP_MAX  # and at most _GROUP_MAX samples
     cuts = np.flatnonzero(np.diff(group)) + 1
     rc2_per_h2 = (gun.radius / gun.standoff) ** 2
@@ -301,17 +301,38 @@ def film_thickness(gun: Gun, mesh: Mesh, xyz_mm: FloatArray, quat: FloatArray,
         d2 += np.einsum("ij,ij->i", nz, nz).astype(np.float32)[None, :]   # |c - nozzle|^2
         np.maximum(h, np.float32(1e-9), out=h)   # behind the nozzle: x < 0 below
         hh = h * h
-        d2 -= hh                                  # r^2
-        d2 /= hh                                  # (r / h)^2
+        d2 /= hh                                  # |c - nozzle|^2 / h^2 = 1 + (r / h)^2
+        # x = 1 - (r / r_cone)^2 = 1 - ((r / h)^2) / (R / h0)^2
         np.multiply(d2, np.float32(-1.0 / rc2_per_h2), out=d2)
-        d2 += 1.0                                 # x = 1 - (r / r_cone)^2
+        d2 += np.float32(1.0 + 1.0 / rc2_per_h2)
         np.maximum(d2, 0.0, out=d2)
-        np.power(d2, np.float32(expo), out=d2)
+        _power(d2, expo)
         d2 /= hh                                  # (h0 / h)^2 without h0^2 (in rate0)
         cosg = np.abs(nrm32[f] @ zz)
         d2 *= cosg
         film[f] += rate0 * d2.sum(axis=1, dtype=np.float64)
     return film
+
+
+def _power(x: NDArray[np.float32], e: float) -> None:
+    """``x **= e`` in place; integer and half-integer exponents by products and one square
+    root (a general power is several times slower, and this loop is the film's hot path)."""
+    twice = 2.0 * e
+    if abs(twice - round(twice)) > 1e-12 or e > 8:
+        np.power(x, np.float32(e), out=x)
+        return
+    n, half = divmod(round(twice), 2)
+    base = x.copy() if (n > 1 or (n == 1 and half)) else None
+    if half:
+        np.sqrt(x, out=x)
+    elif n == 0:
+        x[...] = 1.0
+        return
+    else:
+        n -= 1  # x itself is the first factor
+    assert base is not None or n == 0
+    for _ in range(n):
+        x *= base  # type: ignore[operator]
 
 
 def _face_area(mesh: Mesh) -> float:
