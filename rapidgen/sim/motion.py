@@ -293,10 +293,21 @@ class Chain:
                 f = np.linspace(0.0, 1.0, _WINDOW_POINTS + 1)
                 parts.append((lo[:, None] + (hi - lo)[:, None] * f[None, :]).ravel())
         g = np.unique(np.concatenate(parts))
-        # Points closer than 1e-9 s are one point (the window edges meet segment points).
-        keep = np.concatenate([[True], np.diff(g) > 1e-9])
-        g = g[keep]
-        g[-1] = self.T[-1]
+        # A point much closer to its neighbour than the spacing around it (a window edge next
+        # to a segment point) is dropped: the second difference over a tiny interval turns
+        # the IK's rounding into a large d2q/dtau2, which would slow the motion for nothing.
+        for _ in range(3):
+            gap = np.diff(g)
+            if gap.size < 3:
+                break
+            around = np.maximum(np.concatenate([[0.0], gap[:-1]]),
+                                np.concatenate([gap[1:], [0.0]]))
+            small = np.flatnonzero(gap < 0.1 * around)
+            if small.size == 0:
+                break
+            drop = np.where(small + 1 < g.size - 1, small + 1, small)
+            g = np.delete(g, np.unique(drop))
+        g[0], g[-1] = 0.0, self.T[-1]
         return _refine_ends(g)
 
     def rate(self, tau: FloatArray, P: FloatArray, Q: FloatArray, i: IntArray,
