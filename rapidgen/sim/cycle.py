@@ -10,8 +10,10 @@ TCP speed. It reports
 
 - the cycle time: from the start of the first ``MoveL`` to the stop at the last target (s);
 - the share of the path (by length) where the TCP is below 95 % of the programmed speed;
-- the lowest TCP speed on the path, where (time, position) and which limit holds it there
-  (an axis, the robot's TCP limits, or none: then it is a corner or the start and stop).
+- the lowest TCP speed on the path between the first and the last moment at the programmed
+  speed (the acceleration from the start and the stop at the end left out), where (time,
+  position) and which limit holds it there (an axis, the robot's TCP limits, or none: a
+  corner's blend).
 
 Only the painting part counts (the approach ``MoveJ`` is left out). A strategy some of whose
 targets the arm cannot reach in range is not run: its figures are NaN and ``why`` says why.
@@ -153,9 +155,10 @@ def strategy_cycle(strategy: StrategyLike, tool_T: FloatArray, robot: Robot,
     fig.path_length_mm = float(step.sum())
     slow = v < SLOW_FRACTION * speed_mm_s
     fig.share_slow = float(step[slow].sum() / max(fig.path_length_mm, 1e-12))
-    # The lowest speed away from the start and the stop (where every program is slow).
+    # The lowest speed away from the start and the stop (where every program is slow): from
+    # the first sample at the programmed speed to the last one.
     inner = np.ones(v.size, dtype=bool)
-    moving = np.flatnonzero(v >= SLOW_FRACTION * speed_mm_s)
+    moving = np.flatnonzero(v >= (1.0 - 1e-3) * speed_mm_s)
     if moving.size:
         inner[:moving[0]] = False
         inner[moving[-1] + 1:] = False
