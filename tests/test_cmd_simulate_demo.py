@@ -127,3 +127,30 @@ def test_demo_fit_is_near_the_family_maximum_and_beats_phi0(demo_dir: Path) -> N
     both = np.isfinite(U0) & np.isfinite(Uf)
     k = np.flatnonzero(both)[np.argmin(U0[both])]
     assert Uf[k] > U0[k]
+
+
+def test_demo_cycle_and_film_figures_per_strategy(demo_dir: Path) -> None:
+    """cycle.json: every strategy at v500 and v1000; the unreachable ones say why; the film
+    figures agree with the film CSVs; the faster run is shorter and leaves less paint."""
+    recs = json.loads((demo_dir / "cycle.json").read_text())
+    names = {r["strategy"] for r in recs}
+    assert {"phi0", "fit", "const"} <= names
+    assert sorted({r["speed_mm_s"] for r in recs}) == [500.0, 1000.0]
+    by = {(r["strategy"], r["speed_mm_s"]): r for r in recs}
+    for r in recs:
+        if not r["ran"]:
+            assert r["why"] and r["cycle_time_s"] is None
+            continue
+        # Never faster than the programmed speed over the logged path length.
+        assert r["cycle_time_s"] >= r["path_length_mm"] / r["speed_mm_s"]
+        assert 0.0 <= r["share_below_95pct"] <= 1.0
+        assert r["min_speed_mm_s"] <= r["speed_mm_s"] * (1 + 1e-9)
+    fit5, fit10 = by[("fit", 500.0)], by[("fit", 1000.0)]
+    assert fit5["ran"] and fit10["ran"]
+    assert fit10["cycle_time_s"] < fit5["cycle_time_s"]
+    ratio = fit10["film"]["mean_um"] / fit5["film"]["mean_um"]
+    assert 0.45 < ratio < 0.6  # about half: twice the speed, a little more at start and stop
+    csv = np.loadtxt(demo_dir / "film_fit.csv", delimiter=",", skiprows=1)
+    painted = csv[:, 6] > 0.5
+    assert np.mean(csv[painted, 5]) == pytest.approx(fit5["film"]["mean_um"], rel=0.02)
+    assert (demo_dir / "film.png").stat().st_size > 0

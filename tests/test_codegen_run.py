@@ -6,9 +6,8 @@ loops over input arrays set from Python, so 10,000 evaluations cost one call.
 
 from __future__ import annotations
 
-import dataclasses
-
 import copy
+import dataclasses
 import json
 import math
 from pathlib import Path

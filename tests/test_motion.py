@@ -87,7 +87,7 @@ def test_line_through_low_manipulability_slows_down_within_the_limits() -> None:
     fast = line(q0, q1, 2000.0)
     log = fast.joint_log()
     U = log.manipulability
-    assert U.min() < 0.2 * line(q0[:4] + [60.0, 0.0], q1[:4] + [60.0, 0.0],
+    assert U.min() < 0.2 * line([*q0[:4], 60.0, 0.0], [*q1[:4], 60.0, 0.0],
                                 100.0).joint_log().manipulability.min()
     slow_share = float(np.mean(log.tcp_speed < 0.95 * 2000.0))
     held = set(np.unique(log.limit[log.limit > 0]).tolist())
@@ -179,3 +179,20 @@ def test_gun_file_errors(tmp_path: object) -> None:
     g = film.load_gun()
     assert g.radius == pytest.approx(0.15) and g.beta == pytest.approx(2.5)
     assert all("assumption" in s or "tool" in s for s in (g.sources or {}).values())
+
+
+def test_run_prints_a_summary_line(tmp_path: object, capsys: pytest.CaptureFixture[str]) -> None:
+    from pathlib import Path
+
+    from rapidgen.cli.main import main
+
+    mod = Path(str(tmp_path)) / "t.mod"
+    mod.write_text(
+        "MODULE T\n  PROC main()\n"
+        "    MoveAbsJ [[0,10,10,0,50,0],[9E9,9E9,9E9,9E9,9E9,9E9]], v1000, fine, tool0;\n"
+        "    MoveL Offs(CRobT(\\Tool:=tool0), 0, 100, 0), v100, z10, tool0;\n"
+        "    MoveL Offs(CRobT(\\Tool:=tool0), 0, 0, 100), v100, fine, tool0;\n"
+        "  ENDPROC\nENDMODULE\n")
+    assert main(["run", str(mod)]) == 0
+    err = capsys.readouterr().err
+    assert "cycle time" in err and "3 motions" in err

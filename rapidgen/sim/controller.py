@@ -96,6 +96,7 @@ manipulability ``U = |det J|`` of paper eq. (13) (:meth:`rapidgen.task.Task.mani
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -131,14 +132,14 @@ FloatArray = NDArray[np.float64]
 
 __all__ = [
     "DEFAULT_PERIOD",
-    "CornerError",
-    "finish_run",
     "LOG_COLUMNS",
     "ORIENT_SLIGHT",
     "ORIENT_UNUSABLE",
+    "CornerError",
     "IRB140Controller",
     "JointLog",
     "MotionRecord",
+    "finish_run",
 ]
 
 #: The controller's interpolation period (s).
@@ -621,7 +622,7 @@ class IRB140Controller(Controller):
         self.q = self._pending_q0.copy()
         stops = motion.Chain(segs).stops() if len(segs) > 1 else np.zeros(0, dtype=np.int64)
         bounds = [0, *(int(c) + 1 for c in stops), len(segs)]
-        for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+        for a, b in itertools.pairwise(bounds):
             part = segs[a:b]
             chain = motion.Chain(part)
             try:
@@ -759,7 +760,7 @@ class IRB140Controller(Controller):
                 return np.asarray(centre + radius * (np.cos(a)[:, None] * u
                                                      + np.sin(a)[:, None] * v), dtype=np.float64)
         angle = _qangle(quat0, quat1)
-        t_prog, limited = self._programmed_time(what, length, angle, speed, time)
+        t_prog, _limited = self._programmed_time(what, length, angle, speed, time)
         n = self._steps(t_prog)
         Tt_inv = self._tool_inv[tool_idx]
         qd_max = self.robot.qd_max
@@ -803,7 +804,7 @@ class IRB140Controller(Controller):
             if need_n <= n:
                 break
             n = need_n
-            limited = f"axis {int(np.argmax(rates)) + 1}"
+            f"axis {int(np.argmax(rates)) + 1}"
         viol = self._range_violation(path)
         if viol is not None:
             k, j, value, excess = viol

@@ -30,7 +30,14 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 from rapidinterp.builtins import zone_obj
-from rapidinterp.controller import ControllerError, RobTarget, SpeedData, ToolData, WObjData
+from rapidinterp.controller import (
+    ControllerError,
+    RobTarget,
+    SpeedData,
+    ToolData,
+    WObjData,
+    ZoneData,
+)
 from rapidinterp.errors import Pos
 from rapidinterp.values import predefined_data
 
@@ -96,7 +103,7 @@ def _tool_obj(tool_T: FloatArray) -> ToolData:
                                                    float(q[3]))), name="tStrategy")
 
 
-def _zone(name: str) -> object:
+def _zone(name: str) -> ZoneData:
     data = predefined_data()
     if name not in data or data[name][0].name != "zonedata":
         zones = [k for k, (t, _) in data.items() if t.name == "zonedata"]
@@ -139,7 +146,7 @@ def strategy_cycle(strategy: StrategyLike, tool_T: FloatArray, robot: Robot,
                 ctl.finish()
                 t_path = ctl.now
             else:
-                ctl.move_l(target, speed, fine if k == n - 1 else zd, tool, wobj,  # type: ignore[arg-type]
+                ctl.move_l(target, speed, fine if k == n - 1 else zd, tool, wobj,
                            time=None, pos=pos)
         ctl.finish()
     except ControllerError as exc:

@@ -315,24 +315,25 @@ def film_thickness(gun: Gun, mesh: Mesh, xyz_mm: FloatArray, quat: FloatArray,
 
 
 def _power(x: NDArray[np.float32], e: float) -> None:
-    """``x **= e`` in place; integer and half-integer exponents by products and one square
-    root (a general power is several times slower, and this loop is the film's hot path)."""
+    """``x **= e`` in place; integer and half-integer exponents up to 8 by products and one
+    square root (a general power is several times slower, and this loop is the film's hot
+    path)."""
     twice = 2.0 * e
-    if abs(twice - round(twice)) > 1e-12 or e > 8:
+    if abs(twice - round(twice)) > 1e-12 or not 0.0 <= e <= 8.0:
         np.power(x, np.float32(e), out=x)
         return
     n, half = divmod(round(twice), 2)
-    base = x.copy() if (n > 1 or (n == 1 and half)) else None
+    base = x.copy()
     if half:
         np.sqrt(x, out=x)
+        start = 0
     elif n == 0:
         x[...] = 1.0
         return
     else:
-        n -= 1  # x itself is the first factor
-    assert base is not None or n == 0
-    for _ in range(n):
-        x *= base  # type: ignore[operator]
+        start = 1  # x itself is the first factor
+    for _ in range(start, n):
+        x *= base
 
 
 def _face_area(mesh: Mesh) -> float:
@@ -375,8 +376,8 @@ def film_figures(film: FloatArray, mesh: Mesh, mask: NDArray[np.bool_],
     std = float(math.sqrt(np.average((f - mean) ** 2, weights=w)))
     order = np.argsort(f)
     cw = np.cumsum(w[order]) / w.sum()
-    p5 = float(f[order][np.searchsorted(cw, 0.05)])
-    p95 = float(f[order][min(np.searchsorted(cw, 0.95), f.size - 1)])
+    p5 = float(f[order][int(np.searchsorted(cw, 0.05))])
+    p95 = float(f[order][min(int(np.searchsorted(cw, 0.95)), f.size - 1)])
     m = 0.8 * mean if minimum is None else float(minimum)
     return FilmFigures(mean=mean, spread=std / mean if mean > 0 else math.nan, p5=p5, p95=p95,
                        area=float(w.sum()), area_below=float(w[f < m].sum()), minimum=m)
