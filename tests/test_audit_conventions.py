@@ -65,7 +65,7 @@ def quat_to_matrix(q: Any) -> F:
 
 def matrix_to_quat(R: F) -> F:
     """Scalar-first unit quaternion of a rotation matrix (w >= 0), by the trace method with the
-    largest-diagonal branch (independent of rapidgen.rotations)."""
+    largest-diagonal branch (independent of rapidgen.robot.rotations)."""
     t = np.trace(R)
     if t > 0:
         w = 0.5 * math.sqrt(1 + t)
@@ -405,7 +405,8 @@ def test_csv_generate_run_reaches_the_rewritten_poses_in_the_base_frame(tmp_path
     path = load_path(csv_file)
     assert np.allclose(path.p, T_PATH[:, :3, 3], atol=1e-9)  # mm -> m
     mods = codegen.generate(m, "audit.json", path,
-                            codegen.ProgramOptions(name="AudStroke", baked=baked, zone="fine"))
+                            codegen.ProgramOptions(name="AudStroke", baked=baked,
+                                                   bake="fit", zone="fine"))
     files = []
     for md in mods:
         f = tmp_path / md.filename

@@ -3,7 +3,7 @@
 Pipeline (:func:`fit_model`, also used by the demo and the benchmarks):
 
 1. the path's TCP poses give the task points s (a task frame is chosen if the spray axis comes
-   near straight up or down, see :func:`rapidgen.task.choose_task_frame`), densified so that
+   near straight up or down, see :func:`rapidgen.fit.task.choose_task_frame`), densified so that
    neighbours are at most ``DENSE_SPACING`` apart;
 2. the three baselines (:mod:`rapidgen.fit.baselines`) on their own best branches; the best
    feasible one's peak joint speed norm caps the reference's joint speed;
@@ -59,7 +59,7 @@ DENSIFY = 4
 DEFAULT_SAMPLES = 5000
 DEFAULT_STEPS = 20
 DEFAULT_MU = 0.04
-#: Least-squares weightings of ``--weight`` (see rapidgen.fitting).
+#: Least-squares weightings of ``--weight`` (see rapidgen.fit.fitting).
 WEIGHTINGS = ("none", "curvature", "loss")
 #: Reweighting rounds of the "loss" weighting.
 LOSS_ITERATIONS = 3
@@ -71,8 +71,13 @@ LOSS_ITERATIONS = 3
 DEFAULT_MAX_DEGREE = 3
 
 
-#: Largest distance (m) between neighbouring points of the densified path.
-DENSE_SPACING = 0.005
+#: Largest distance (m) between neighbouring points of the densified path. Not finer: the
+#: reference's 2 deg grid must be fine against the joint motion the axis speeds allow between
+#: neighbours (at 5 mm and 0.5 m/s one grid step is worth ~100 deg/s of joint speed); between
+#: these points the fit is checked on a ``VERIFY_DENSIFY`` times finer path.
+DENSE_SPACING = 0.02
+#: Points between neighbours of the densified path where the fit's axis ranges are checked.
+VERIFY_DENSIFY = 4
 #: At most this many points per path segment in the densified path.
 MAX_DENSIFY = 4
 #: Verification (issue 11 targets): every axis this far (rad) inside its range ...
@@ -297,6 +302,18 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     feas = within_limits(robot, q_fit, VERIFY_MARGIN)
     U_fit = np.where(feas, task.manipulability(np.nan_to_num(q_fit)), 0.0)
     ver = Verification(phi_fit=phi_fit, U_fit=U_fit, q_fit=q_fit, feasible=feas, segment=seg_of)
+    s_fine = reference.densify(s_dense, VERIFY_DENSIFY)
+    fine_bad = 0
+    if pieces and s_fine.shape[0] > s_dense.shape[0]:
+        seg_f = np.repeat(seg_of, VERIFY_DENSIFY)[:s_fine.shape[0]]
+        phi_f = np.zeros(s_fine.shape[0])
+        for k, pc in enumerate(pieces):
+            m = seg_f == k
+            phi_f[m] = pc.fr.phi(s_fine[m])
+        fine_bad = int(np.sum(~within_limits(robot, task.ik(s_fine, phi_f, ref.cfx), 0.0)))
+    if fine_bad:
+        warnings.append(f"between the checked points the fitted p(s) puts an axis out of range "
+                        f"at {fine_bad} of {s_fine.shape[0]} interpolated poses")
     if not np.all(feas):
         k = int(np.argmin(feas))
         warnings.append(f"the fitted p(s) puts an axis within {math.degrees(VERIFY_MARGIN):g} "
@@ -319,15 +336,21 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
 
 
 def _name_point(message: str, path: TaskPath, factor: int) -> str:
-    """Replace 'point N' of the densified path in a reference message by the path's target."""
+    """Replace 'at point N' of the densified path in a reference message by the path's
+    target (or 'between' two targets for an interpolated point)."""
     import re
 
-    def sub(m: re.Match[str]) -> str:
-        k = int(m.group(1)) // factor
-        name = (f"robtarget {path.target_names[k]}" if k < len(path.target_names)
+    def name(k: int) -> str:
+        return (f"robtarget {path.target_names[k]}" if k < len(path.target_names)
                 else f"target {k + 1}")
-        return name if int(m.group(1)) % factor == 0 else f"between {name} and the next"
-    return re.sub(r"point (\d+)", sub, message)
+
+    def sub(m: re.Match[str]) -> str:
+        i = int(m.group(1))
+        k = i // factor
+        if i % factor == 0:
+            return f"at {name(k)}"
+        return f"between {name(k)} and {name(k + 1)}"
+    return re.sub(r"at (?:path )?point (\d+)", sub, message)
 
 
 def _subsample(b: baselines_mod.Baseline, idx: NDArray[np.int64]) -> baselines_mod.Baseline:
@@ -431,11 +454,10 @@ def _build_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str,
     first = pieces[0]
     fr = first.fr
     conf0 = _conf(robot, ref.q[0])
-    infos = [{"targets": [pc.a // factor + 1, -(-pc.b // factor) + 1],
-              "u_ratio_min": pc.ratio_min, "u_ratio_geomean": pc.geomean,
-              "verified": pc.ok} for pc in pieces]
-    for inf in infos:
-        inf["targets"][1] = min(inf["targets"][1], len(path))
+    infos: list[dict[str, Any]] = [
+        {"targets": [pc.a // factor + 1, min(-(-pc.b // factor) + 1, len(path))],
+         "u_ratio_min": pc.ratio_min, "u_ratio_geomean": pc.geomean, "verified": pc.ok}
+        for pc in pieces]
     extra = [Segment(domain_min=pc.lo, domain_max=pc.hi, normalisation=pc.fr.normalisation,
                      terms=pc.fr.terms, coefs=pc.fr.coefs, info=infos[k])
              for k, pc in enumerate(pieces)][1:] if len(pieces) > 1 else []

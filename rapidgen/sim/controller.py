@@ -91,7 +91,7 @@ near 0 deg) and 50028 "Jog in wrong direction" (industrialmonitordirect.com know
 Joint log (:meth:`IRB140Controller.joint_log`): one row per interpolation step, columns
 ``t, j1..j6`` (s, deg), ``x, y, z`` (mm) and ``q1..q4`` of the TCP of the tool that instruction
 used, in the base (world) frame, computed by forward kinematics from the logged joints, and the
-manipulability ``U = |det J|`` of paper eq. (13) (:meth:`rapidgen.task.Task.manipulability`).
+manipulability ``U = |det J|`` of paper eq. (13) (:meth:`rapidgen.fit.task.Task.manipulability`).
 """
 
 from __future__ import annotations
@@ -99,7 +99,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -111,6 +111,7 @@ from rapidinterp.controller import (
     RobTarget,
     SpeedData,
     ToolData,
+    Trigger,
     WObjData,
     ZoneData,
 )
@@ -227,7 +228,9 @@ class JointLog:
     base frame), ``manipulability[N]`` (``|det J|``, m^3), ``tcp_speed[N]`` (mm/s, the planned
     TCP speed along the path at that instant) and ``limit[N]`` (what holds the speed below the
     programmed one there: 0 none, 1..6 that axis's speed or acceleration, 7 the robot's TCP
-    speed or acceleration; :data:`rapidgen.sim.motion.LIMIT_NAMES`).
+    speed or acceleration; :data:`rapidgen.sim.motion.LIMIT_NAMES`). ``signals``: one column
+    per output signal the program changed, by its name (0/1, or the analog/group value at each
+    row's time), in the order of their first change.
     """
 
     t: FloatArray
@@ -237,6 +240,7 @@ class JointLog:
     manipulability: FloatArray
     tcp_speed: FloatArray
     limit: NDArray[np.int64]
+    signals: dict[str, FloatArray] = field(default_factory=dict)
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -253,6 +257,7 @@ class JointLog:
         cols["manipulability"] = self.manipulability
         cols["tcp_speed"] = self.tcp_speed
         cols["limit"] = self.limit.astype(np.float64)
+        cols.update(self.signals)
         return cols
 
     def as_array(self) -> FloatArray:
@@ -266,7 +271,10 @@ class JointLog:
         to 1e-3 mm/s, the limit code as an integer."""
         data = self.as_array()
         fmt = ["%.6f"] + ["%.6f"] * 6 + ["%.6f"] * 3 + ["%.9f"] * 4 + ["%.9g", "%.3f", "%d"]
-        lines = [",".join(LOG_COLUMNS)]
+        if self.signals:
+            data = np.column_stack([data, *self.signals.values()])
+            fmt += ["%.9g"] * len(self.signals)
+        lines = [",".join([*LOG_COLUMNS, *self.signals])]
         if data.shape[0]:
             row = ",".join(fmt)
             # One C-level formatting pass over the whole table (15,000 rows in well under 0.1 s).
@@ -403,6 +411,8 @@ class IRB140Controller(Controller):
         self._pending_rec: list[MotionRecord] = []
         self._pending_tool = -1
         self._pending_q0: FloatArray = self.q.copy()
+        # Steps of the running TriggL/J/C: (time before, q before (rad), path (rad), tool index).
+        self._profile: list[tuple[float, FloatArray, FloatArray, int]] | None = None
         self._task = Task(self.robot, np.eye(4))
         r = self.robot
         self._phi3 = math.atan2(float(r.d[3]), float(r.a[2]))
@@ -551,6 +561,9 @@ class IRB140Controller(Controller):
         n = path.shape[0]
         if n == 0:
             return
+        if self._profile is not None:
+            # A TriggL/J/C is running: keep its steps for the trigger times.
+            self._profile.append((self.now, self.q.copy(), path, tool_idx))
         if self.keep_log:
             self._chunks_t.append(self.now + self.period * np.arange(1, n + 1))
             self._chunks_q.append(path)
@@ -575,6 +588,20 @@ class IRB140Controller(Controller):
             prev.blend_mm = min(prev.zone_mm, prev.length_mm / 2.0, rec.length_mm / 2.0)
         self.motions.append(rec)
         return rec
+
+    # ------------------------------------------------------------------------------ clock
+    @property
+    def now(self) -> float:
+        """The simulated clock (s). Reading it while motions are queued executes them first:
+        what reads the clock (``WaitTime``, ``ClkRead``, timers, a signal change) comes after
+        the queued motion, whose last zone point then acts as a stop point."""
+        if getattr(self, "_pending", None):
+            self._flush()
+        return self._now
+
+    @now.setter
+    def now(self, value: float) -> None:
+        self._now = float(value)
 
     # ------------------------------------------------------------------------------ look-ahead
     def _queue(self, seg: motion.Segment, rec: MotionRecord, tool_idx: int, what: str,
@@ -689,9 +716,58 @@ class IRB140Controller(Controller):
                 manipulability=self._task.manipulability(q),
                 tcp_speed=np.concatenate(self._chunks_speed),
                 limit=np.concatenate(self._chunks_limit),
+                signals=self._signal_columns(t),
             )
         self._log_cache = log
         return log
+
+    def _signal_columns(self, t: FloatArray) -> dict[str, FloatArray]:
+        """Each changed output's value at the log times ``t`` (s): the last change at or
+        before the row's time (changes reported by the interpreter, possibly out of order)."""
+        cols: dict[str, FloatArray] = {}
+        changes = sorted(self.signal_log, key=lambda c: c[0])
+        for name in dict.fromkeys(n for _, n, _ in changes):
+            ts = np.array([c[0] for c in changes if c[1] == name])
+            vs = np.array([c[2] for c in changes if c[1] == name])
+            idx = np.searchsorted(ts, t + 1e-12, side="right") - 1
+            # Before its first change an output is 0 (the signal file's initial values are
+            # the interpreter's; an output it reports starts from 0 unless set otherwise).
+            cols[name] = np.where(idx >= 0, vs[np.maximum(idx, 0)], 0.0)
+        return cols
+
+    # ------------------------------------------------------------------------------ triggers
+    def trigg_move(self, kind: str, to_point: RobTarget, speed: SpeedData, zone: ZoneData,
+                   tool: ToolData, wobj: WObjData, *, cir_point: RobTarget | None = None,
+                   time: float | None, triggers: tuple[Trigger, ...], pos: Pos) -> list[float]:
+        """``TriggL/J/C``: the move, then each trigger's firing time at an interpolation step
+        (s) from the steps this motion produced (:meth:`motion_profile`)."""
+        self._profile = []
+        try:
+            return super().trigg_move(kind, to_point, speed, zone, tool, wobj,
+                                      cir_point=cir_point, time=time, triggers=triggers, pos=pos)
+        finally:
+            self._profile = None
+
+    def motion_profile(self, t0: float) -> tuple[list[float], list[float]]:
+        """The steps of the motion since ``t0`` (s): their times and the TCP path length (mm)
+        reached at each, from the TCP position at ``t0``. The trigger's motion is executed
+        first (it ends its chain: a zone at a TriggL/J/C acts as a stop point)."""
+        self._flush()
+        chunks = self._profile or []
+        if not chunks:
+            return [t0, self.now], [0.0, 0.0]
+        times = [chunks[0][0]]
+        qs = [chunks[0][1][None, :]]
+        tools = [chunks[0][3]]
+        for t_before, _, path, tool_idx in chunks:
+            times.extend((t_before + self.period * np.arange(1, path.shape[0] + 1)).tolist())
+            qs.append(path)
+            tools.extend([tool_idx] * path.shape[0])
+        q = np.concatenate(qs)
+        T = kinematics.fk(self.robot, q) @ np.stack(self._tools)[np.asarray(tools)]
+        xyz = T[:, :3, 3] / _MM
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xyz, axis=0), axis=1))])
+        return times, s.tolist()
 
     # ------------------------------------------------------------------------------ timing
     def _steps(self, seconds: float) -> int:
