@@ -396,11 +396,11 @@ class RoutineCompiler(ExprCompiler):
             if a is None:
                 binders.append(const(ABSENT))
                 continue
+            ptype: T.AnyType = T.ArrayType(p.type, (None,) * p.ndims) if p.ndims else p.type
             if p.mode == "PERS":
                 # Built-ins read PERS arguments (tool, wobj) by value; the check is static.
-                binders.append(self._pers_value(ctx, b.name, p, a))
+                binders.append(self._pers_value(ctx, b.name, p, a, ptype))
                 continue
-            ptype: T.AnyType = T.ArrayType(p.type, (None,) * p.ndims) if p.ndims else p.type
             if p.name.upper() in b.lazy and a.value is not None:
                 binders.append(self._lazy_arg(ctx, b.name, p, a.value))
                 continue
@@ -458,17 +458,18 @@ class RoutineCompiler(ExprCompiler):
             return lambda: fn(F)
         return bind
 
-    def _pers_value(self, ctx: RoutineCtx, rname: str, p: B.BParam, a: n.Arg) -> Fn:
+    def _pers_value(self, ctx: RoutineCtx, rname: str, p: B.BParam, a: n.Arg,
+                    ptype: T.AnyType) -> Fn:
         if a.cond is not None:
-            return self._cond_binder(ctx, rname, p.name, p.type, None, a, True)
+            return self._cond_binder(ctx, rname, p.name, ptype, None, a, True)
         if a.value is None:
             raise RapidSemanticError(f"\\{p.name} of '{rname}' needs a value", a.pos)
         what = f"argument '{p.name}' of '{rname}'"
         if not is_place(a.value):
             raise RapidSemanticError(f"{what} must be PERS data, not an expression",
                                      start_pos(a.value))
-        fn, t, _ = self.compile_expr(ctx, a.value, p.type)
-        self._check_param_type(what, p.type, t, a.value.pos, exact=True)
+        fn, t, _ = self.compile_expr(ctx, a.value, ptype)
+        self._check_param_type(what, ptype, t, a.value.pos, exact=True)
         self._check_pers(ctx, a.value, what)
         return fn
 

@@ -1,0 +1,141 @@
+"""The I/O of a painting program on the IRB 140 controller model: triggers fire at its 4 ms
+interpolation steps, the joint log shows the gun against the path, ``rapidgen run --signals
+--inputs --answers``, and :mod:`rapidgen.sim.io` (gun signal, on-intervals, painted motions).
+
+Expected values are computed by hand: the model moves a MoveL of L mm at v mm/s in
+ceil(L / v / 0.004) steps of 4 ms (no acceleration in this model) and samples the TCP at each.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rapidinterp.api import IOSetup
+from rapidinterp.errors import RapidError
+from rapidinterp.signals import parse_inputs, parse_signals
+
+from rapidgen.cli.main import main
+from rapidgen.sim.io import gun_signal, on_intervals, painted_motions, run_sources_io
+
+TOOL = "PERS tooldata tGun := [TRUE,[[0,0,100],[1,0,0,0]],[1,[0,0,50],[1,0,0,0],0,0,0]];"
+P10 = "[[500,-100,500],[0,0,1,0],[-1,0,-1,0],[9E9,9E9,9E9,9E9,9E9,9E9]]"
+P20 = "[[500,100,500],[0,0,1,0],[0,0,-1,0],[9E9,9E9,9E9,9E9,9E9,9E9]]"
+P30 = "[[550,100,500],[0,0,1,0],[0,0,-1,0],[9E9,9E9,9E9,9E9,9E9,9E9]]"
+
+# A TACO/RoboDK-style program: SetDO between moves, then a TriggL that switches the gun on
+# 30 mm after the start and off 45 mm before the end of a 200 mm stroke.
+PROGRAM = f"""MODULE Paint
+{TOOL}
+VAR triggdata gunOn;
+VAR triggdata gunOff;
+PROC main()
+  MoveJ {P10}, v200, fine, tGun;
+  SetDO doAir, 1;
+  WaitTime 0.1;
+  TriggIO gunOn, 30 \\Start \\DOp:=doSpray, 1;
+  TriggIO gunOff, 45 \\DOp:=doSpray, 0;
+  TriggL {P20}, v100, gunOn \\T2:=gunOff, fine, tGun;
+  MoveL {P30}, v100, fine, tGun;
+  SetDO doAir, 0;
+ENDPROC
+ENDMODULE
+"""
+
+
+def test_triggers_fire_at_interpolation_steps_and_the_log_shows_the_gun() -> None:
+    run = run_sources_io(PROGRAM)
+    c = run.controller
+    movej, stroke, move2 = c.motions
+    assert stroke.kind == "MoveL" and stroke.length_mm == pytest.approx(200.0)
+    t0 = stroke.t_start
+    assert t0 == pytest.approx(movej.duration + 0.1)
+    # 30 mm at 100 mm/s after the start: 0.4 mm a step, step 75 = 0.3 s; 45 mm before the
+    # end is 155 mm, first reached at step ceil(155 / 0.4) = 388 = 1.552 s
+    spray = run.world.io.get("doSpray").history
+    assert [v for _, v in spray] == [1.0, 0.0]
+    assert spray[0][0] == pytest.approx(t0 + 0.3, abs=1e-9)
+    assert spray[1][0] == pytest.approx(t0 + 1.552, abs=1e-9)
+    # on the controller's 4 ms grid
+    for t, _ in spray:
+        assert (t - t0) / 0.004 == pytest.approx(round((t - t0) / 0.004), abs=1e-6)
+    log = run.log
+    cols = log.columns()
+    assert list(cols)[-2:] == ["doAir", "doSpray"]
+    on = log.t[cols["doSpray"] > 0.5]
+    assert on[0] == pytest.approx(t0 + 0.3) and on[-1] == pytest.approx(t0 + 1.548)
+    # where the gun is on, the TCP is between 30 mm and 154.8 mm along the stroke (step 387)
+    y_on = log.xyz[cols["doSpray"] > 0.5, 1]
+    assert y_on.min() == pytest.approx(-70.0, abs=1e-6)
+    assert y_on.max() == pytest.approx(-100.0 + 154.8, abs=1e-6)
+    assert np.all(cols["doAir"][(log.t > movej.duration) & (log.t <= move2.t_start
+                                                          + move2.duration - 1e-9)] == 1.0)
+    header = log.csv_text().splitlines()[0].split(",")
+    assert header[-3:] == ["manipulability", "doAir", "doSpray"]
+
+
+def test_gun_signal_intervals_and_painted_motions() -> None:
+    run = run_sources_io(PROGRAM)
+    assert gun_signal(run.world) == "doSpray"  # set by a trigger, though doAir changed first
+    assert gun_signal(run.world, "DOAIR") == "doAir"
+    spans = on_intervals(run.world, "doSpray", run.controller.now)
+    t0 = run.controller.motions[1].t_start
+    assert len(spans) == 1
+    assert spans[0][0] == pytest.approx(t0 + 0.3) and spans[0][1] == pytest.approx(t0 + 1.552)
+    painted = painted_motions(run.controller, spans)
+    assert [round(p.fraction, 6) for p in painted] == [0.0, 0.626, 0.0]  # 1.252 s of 2 s
+
+
+def test_equipment_lag_and_time_triggers() -> None:
+    prog = PROGRAM.replace("TriggIO gunOn, 30 \\Start \\DOp:=doSpray, 1;",
+                           "TriggEquip gunOn, 30 \\Start, 0.1 \\DOp:=doSpray, 1;").replace(
+        "TriggIO gunOff, 45 \\DOp:=doSpray, 0;", "TriggIO gunOff, 0.2 \\Time \\DOp:=doSpray, 0;")
+    run = run_sources_io(prog)
+    t0 = run.controller.motions[1].t_start
+    spray = run.world.io.get("doSpray").history
+    assert spray[0][0] == pytest.approx(t0 + 0.2)  # 0.3 s minus 0.1 s lag
+    assert spray[1][0] == pytest.approx(t0 + 1.8)  # 0.2 s before the end of 2 s
+
+
+def test_waitdi_handshake_advances_the_controller_clock() -> None:
+    prog = PROGRAM.replace("  WaitTime 0.1;\n", "  WaitDI diAirOk, 1;\n")
+    with pytest.raises(RapidError, match="WaitDI diAirOk = 1 can never be satisfied"):
+        run_sources_io(prog)
+    sig = "doAir, DO\ndoSpray, DO\ndiAirOk, DI\n"
+    io = IOSetup(parse_signals(sig), parse_inputs("@doAir=1+0.35, diAirOk, 1\n"))
+    run = run_sources_io(prog, io=io)
+    movej, stroke, _ = run.controller.motions
+    assert stroke.t_start == pytest.approx(movej.duration + 0.35)
+
+
+def test_cli_run_with_signals_inputs_answers(tmp_path: Path, capsys: pytest.CaptureFixture[str]
+                                             ) -> None:
+    mod = tmp_path / "paint.mod"
+    mod.write_text(PROGRAM.replace("PROC main()\n", "VAR num k;\nPROC main()\n"
+                                   '  TPReadFK k, "Paint?", "Yes", "No", "", "", "";\n'
+                                   "  IF k <> 1 RETURN;\n  WaitDI diAirOk, 0;\n"))
+    sig = tmp_path / "io.sig"
+    sig.write_text("doAir, DO\ndoSpray, DO\ndiAirOk, DI, 1\n")
+    inputs = tmp_path / "in.txt"
+    inputs.write_text("0.5, diAirOk, 0\n")
+    answers = tmp_path / "ans.txt"
+    answers.write_text("TPReadFK, Yes\n")
+    log = tmp_path / "j.csv"
+    assert main(["run", str(mod), "--signals", str(sig), "--inputs", str(inputs),
+                 "--answers", str(answers), "--log", str(log)]) == 0
+    rows = list(csv.DictReader(log.open()))
+    assert "doSpray" in rows[0] and "doAir" in rows[0]
+    first = next(r for r in rows if r["doAir"] == "1")
+    # the program waits for diAirOk = 0 (at 0.5 s) before the MoveJ starts
+    assert float(rows[0]["t"]) == pytest.approx(0.504)
+    assert float(first["t"]) > 0.5
+    answers.write_text("TPReadNum, 3\n")
+    assert main(["run", str(mod), "--signals", str(sig), "--answers", str(answers)]) == 1
+    err = capsys.readouterr().err
+    assert f"{answers}:1:1: error: the next scripted answer is for TPReadNum" in err
+    sig.write_text("doAir, DO\ndoSpray, DX\n")
+    assert main(["run", str(mod), "--signals", str(sig)]) == 1
+    err = capsys.readouterr().err
+    assert f"{sig}:2:10: error: signal type 'DX' is not one of" in err
