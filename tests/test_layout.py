@@ -76,10 +76,7 @@ def test_the_interpreter_imports_nothing_from_rapidgen() -> None:
     assert not {m: v for m, v in bad.items() if v}
 
 
-@pytest.mark.parametrize("mods", [
-    RAPIDGEN,
-    INTERP,
-], ids=["rapidgen", "rapidinterp"])
+@pytest.mark.parametrize("mods", [RAPIDGEN, INTERP], ids=["rapidgen", "rapidinterp"])
 def test_no_import_cycles(mods: dict[str, Path]) -> None:
     graph: dict[str, set[str]] = {}
     for m, f in mods.items():
