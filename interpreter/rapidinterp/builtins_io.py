@@ -80,9 +80,9 @@ def _invertdo(ctx: Runtime, pos: Pos, sig: str) -> None:
 @simulate("PulseDO")
 def _pulsedo(ctx: Runtime, pos: Pos, high: Any, plength: Any, sig: str) -> None:
     """PulseDO [\\High] [\\PLength] Signal: a pulse of PLength s (default 0.2 s); program
-    execution continues at once. With \\High the output ends high... here: it is set to 1 and,
-    unless \\High was given while the output was already 1, back to 0 PLength later (the
-    manual's description of \\High on an already high signal is not modelled further)."""
+    execution continues at once. The output goes to 1 and back to 0 PLength later; with
+    \\High on an output that is already 1 it stays 1 (this simulation's reading of \\High:
+    the manual's timing of a pulse on an already high output is not modelled)."""
     w = ctx.world
     length = PULSE_DEFAULT if plength is ABSENT else float(plength)
     if not 0.001 <= length <= 2000:

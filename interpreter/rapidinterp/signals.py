@@ -271,6 +271,20 @@ class SignalTable:
                 return t
         return None
 
+    def next_change_time(self, after: float, names: set[str] | None = None) -> float | None:
+        """The time (s) of the next change after ``after`` that is already known: a scripted
+        input, or an output change scheduled ahead (PulseDO's end, SetDO \\SDelay)."""
+        best = self.next_input_time(after, names)
+        for key, sig in self.signals.items():
+            if names is not None and key not in names:
+                continue
+            h = sig.history
+            if h and h[-1][0] > after:
+                i = bisect.bisect_right(h, (after, math.inf))
+                if i < len(h) and (best is None or h[i][0] < best):
+                    best = h[i][0]
+        return best
+
     def advance(self, now: float) -> None:
         """Apply the scripted changes due at or before ``now`` (s)."""
         while self._pending and self._pending[0][0] <= now:

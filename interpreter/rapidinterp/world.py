@@ -154,10 +154,10 @@ class World:
             ints.due_timers(now)
 
     def next_event(self, names: set[str] | None = None) -> float | None:
-        """When something may next change (s): a scripted input (of ``names``, upper case,
-        when given) or a timer interrupt."""
+        """When something may next change (s): a scripted input or an output change scheduled
+        ahead (of ``names``, upper case, when given), or a timer interrupt."""
         now = self.controller.now
-        cands = [t for t in (self.io.next_input_time(now, names), self.ints.next_timer())
+        cands = [t for t in (self.io.next_change_time(now, names), self.ints.next_timer())
                  if t is not None and t > now]
         return min(cands, default=None)
 

@@ -84,6 +84,12 @@ def test_pulse_do_lasts_its_length_and_the_program_goes_on() -> None:
     assert history(res, "doAux") == [(0.0, 1.0), (0.5, 0.0)]
 
 
+def test_waits_see_output_changes_scheduled_ahead() -> None:
+    _, res = run("PulseDO \\PLength:=0.4, doGun;\nWaitDO doGun, 0;\n"
+                 "SetDO \\SDelay:=0.25, doAux, 1;\nWaitUntil doAux = 1;", io=IOSetup(SIGS))
+    assert res.controller.now == pytest.approx(0.65)
+
+
 def test_setting_an_input_is_an_error_and_digital_values_are_checked() -> None:
     with pytest.raises(RapidSemanticError,
                        match="argument 'Signal' of 'SetDO' expects signaldo, got signaldi"):
