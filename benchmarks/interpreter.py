@@ -6,6 +6,8 @@
    For comparison the Lark LALR reference parser runs on a tenth of it.
 2. Execute: a numeric WHILE loop of simple statements (assignments with float32 arithmetic,
    an IF, Incr) is run; statements/s counts each executed assignment, IF and Incr as one.
+3. Execute with simulated I/O: a loop of SetDO, signal reads, Reset and WaitTime with a timer
+   interrupt every 0.1 s (for information; no target).
 
 Targets (issue 3): parse >= 20,000 lines/s, execute >= 200,000 simple statements/s. The rates
 use process CPU time (the build machine is shared; wall time is printed too).
@@ -80,6 +82,34 @@ ENDMODULE
 """
 STATEMENTS_PER_ITERATION = 6  # WHILE test + 3 assignments + IF + Incr (IF body not counted)
 
+# Simulated I/O in a loop: SetDO, a read of the signal as a value, DOutput, a short WaitTime
+# (which serves the timer interrupt every 0.1 s, whose TRAP counts).
+IO_LOOP = """
+MODULE IoLoop
+  VAR intnum tick;
+  VAR num ticks := 0;
+  TRAP count
+    Incr ticks;
+  ENDTRAP
+  PROC main()
+    VAR num i := 0;
+    VAR num s := 0;
+    CONNECT tick WITH count;
+    ITimer 0.1, tick;
+    WHILE i < {n} DO
+      i := i + 1;
+      SetDO doGun, 1;
+      s := s + doGun + DOutput(doGun);
+      Reset doGun;
+      WaitTime 0.01;
+    ENDWHILE
+    IDelete tick;
+    TPWrite "s=" \\Num:=s;
+  ENDPROC
+ENDMODULE
+"""
+IO_STATEMENTS_PER_ITERATION = 6  # WHILE test, :=, SetDO, :=, Reset, WaitTime
+
 
 def best(fn, repeat: int) -> tuple[float, float]:  # type: ignore[no-untyped-def]
     """Best (cpu, wall) seconds of ``repeat`` runs."""
@@ -118,6 +148,14 @@ def main() -> None:
     assert prog.lines[-1] == f"n={a.iterations}", prog.lines
     print(f"execute: {stmts:,} statements, {cpu:.3f} s cpu ({wall:.3f} s wall): "
           f"{stmts / cpu:,.0f} statements/s   target >= 200,000")
+
+    n_io = max(a.iterations // 20, 1)
+    prog = load_sources({"io.mod": IO_LOOP.format(n=n_io)})
+    cpu, wall = best(lambda: prog.run("main"), a.repeat)
+    assert prog.lines[-1] == f"s={2 * n_io}", prog.lines
+    stmts = n_io * IO_STATEMENTS_PER_ITERATION
+    print(f"execute with I/O (SetDO, reads, WaitTime, timer TRAP): {stmts:,} statements, "
+          f"{cpu:.3f} s cpu ({wall:.3f} s wall): {stmts / cpu:,.0f} statements/s")
 
 
 if __name__ == "__main__":
