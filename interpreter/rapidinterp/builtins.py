@@ -1,9 +1,10 @@
-"""The registry of built-in functions and instructions (one table, :data:`BUILTINS`).
+"""Built-in functions and instructions: math, strings, poses, output, motion, triggers.
 
-Each entry gives the RAPID signature (checked at load time like a user routine's) and the
-Python implementation. Semantics follow ABB's "Technical reference manual - RAPID
-Instructions, Functions and Data types" (RobotWare 6); the entry's docstring names what was
-used. Angles at the RAPID level are degrees. ``num`` results are rounded to float32.
+Each implementation registers under its name in the one registry
+(:data:`rapidinterp.registry.BUILTINS`); its RAPID signature (checked at load time like a user
+routine's) is the catalogue's, ``robotware.txt``. Semantics follow ABB's "Technical reference
+manual - RAPID Instructions, Functions and Data types" (RobotWare 6); the entry's docstring
+names what was used. Angles at the RAPID level are degrees. ``num`` results are rounded to float32.
 
 Arguments for VAR/INOUT/PERS parameters arrive as references ``(container, key, rounder)``:
 the value is ``container[key]`` and ``rounder`` rounds a result to the data's type (float32
@@ -22,7 +23,7 @@ from . import controller as C  # noqa: N812
 from . import rtypes as T  # noqa: N812
 from .builtins_io import apply_triggers, trigger_list
 from .errors import ControllerError, Pos
-from .registry import BUILTINS, BParam, Builtin, P, fill_not_simulated, reg, rt_error, simulate
+from .registry import BUILTINS, BParam, Builtin, fill_not_simulated, rt_error, simulate
 from .runtime import ABSENT, Runtime
 from .values import f32, fmt_num, fmt_value, num_to_str, round_half_away
 
@@ -35,13 +36,13 @@ _R2D = 180.0 / math.pi
 
 
 # ---- arithmetic (RAPID reference, "Functions") -----------------------------------------------
-@reg("Abs", [P("Input", ANYNUM)], ANYNUM, pure=True)
+@simulate("Abs", pure=True)
 def _abs(x: float) -> float:
     """Abs: absolute value (num or dnum)."""
     return abs(x)
 
 
-@reg("Sqrt", [P("Value", NUM)], NUM)
+@simulate("Sqrt")
 def _sqrt(ctx: Runtime, pos: Pos, x: float) -> float:
     """Sqrt: square root; a negative argument is an argument error."""
     if x < 0:
@@ -49,7 +50,7 @@ def _sqrt(ctx: Runtime, pos: Pos, x: float) -> float:
     return f32(math.sqrt(x))
 
 
-@reg("Pow", [P("Base", NUM), P("Exponent", NUM)], NUM)
+@simulate("Pow")
 def _pow(ctx: Runtime, pos: Pos, b: float, e: float) -> float:
     """Pow(Base, Exponent): base raised to exponent; a negative base needs an integer
     exponent and 0 to a negative power is a division by zero."""
@@ -60,31 +61,31 @@ def _pow(ctx: Runtime, pos: Pos, b: float, e: float) -> float:
     return f32(math.pow(b, e))
 
 
-@reg("Exp", [P("Exponent", NUM)], NUM, pure=True)
+@simulate("Exp", pure=True)
 def _exp(x: float) -> float:
     """Exp: e raised to x."""
     return f32(math.exp(x))
 
 
-@reg("Sin", [P("Angle", NUM)], NUM, pure=True)
+@simulate("Sin", pure=True)
 def _sin(a: float) -> float:
     """Sin(Angle): angle in degrees."""
     return f32(math.sin(a * _D2R))
 
 
-@reg("Cos", [P("Angle", NUM)], NUM, pure=True)
+@simulate("Cos", pure=True)
 def _cos(a: float) -> float:
     """Cos(Angle): angle in degrees."""
     return f32(math.cos(a * _D2R))
 
 
-@reg("Tan", [P("Angle", NUM)], NUM, pure=True)
+@simulate("Tan", pure=True)
 def _tan(a: float) -> float:
     """Tan(Angle): angle in degrees."""
     return f32(math.tan(a * _D2R))
 
 
-@reg("ASin", [P("Value", NUM)], NUM)
+@simulate("ASin")
 def _asin(ctx: Runtime, pos: Pos, x: float) -> float:
     """ASin: arc sine in degrees, argument in [-1, 1]."""
     if not -1 <= x <= 1:
@@ -92,7 +93,7 @@ def _asin(ctx: Runtime, pos: Pos, x: float) -> float:
     return f32(math.asin(x) * _R2D)
 
 
-@reg("ACos", [P("Value", NUM)], NUM)
+@simulate("ACos")
 def _acos(ctx: Runtime, pos: Pos, x: float) -> float:
     """ACos: arc cosine in degrees, argument in [-1, 1]."""
     if not -1 <= x <= 1:
@@ -100,13 +101,13 @@ def _acos(ctx: Runtime, pos: Pos, x: float) -> float:
     return f32(math.acos(x) * _R2D)
 
 
-@reg("ATan", [P("Value", NUM)], NUM, pure=True)
+@simulate("ATan", pure=True)
 def _atan(x: float) -> float:
     """ATan: arc tangent in degrees, in [-90, 90]."""
     return f32(math.atan(x) * _R2D)
 
 
-@reg("ATan2", [P("Y", NUM), P("X", NUM)], NUM, pure=True)
+@simulate("ATan2", pure=True)
 def _atan2(y: float, x: float) -> float:
     """ATan2(Y, X): arc tangent of Y/X in degrees, in [-180, 180] (note the argument order:
     Y first, as the RAPID reference has it)."""
@@ -121,7 +122,7 @@ def _dec(ctx: Runtime, pos: Pos, name: str, dec: Any) -> int:
     return int(dec)
 
 
-@reg("Round", [P("Val", NUM), P("Dec", NUM, opt=True)], NUM)
+@simulate("Round")
 def _round(ctx: Runtime, pos: Pos, x: float, dec: Any) -> float:
     """Round(Val [\\Dec]): rounded to Dec decimals (default 0), halves away from zero."""
     d = _dec(ctx, pos, "Round", dec)
@@ -129,7 +130,7 @@ def _round(ctx: Runtime, pos: Pos, x: float, dec: Any) -> float:
     return f32(round_half_away(x * s) / s)
 
 
-@reg("Trunc", [P("Val", NUM), P("Dec", NUM, opt=True)], NUM)
+@simulate("Trunc")
 def _trunc(ctx: Runtime, pos: Pos, x: float, dec: Any) -> float:
     """Trunc(Val [\\Dec]): truncated toward zero to Dec decimals (default 0)."""
     d = _dec(ctx, pos, "Trunc", dec)
@@ -138,13 +139,13 @@ def _trunc(ctx: Runtime, pos: Pos, x: float, dec: Any) -> float:
 
 
 # ---- strings -----------------------------------------------------------------------------------
-@reg("StrLen", [P("Str", STRING)], NUM, pure=True)
+@simulate("StrLen", pure=True)
 def _strlen(s: str) -> float:
     """StrLen: number of characters."""
     return float(len(s))
 
 
-@reg("StrPart", [P("Str", STRING), P("ChPos", NUM), P("Len", NUM)], STRING)
+@simulate("StrPart")
 def _strpart(ctx: Runtime, pos: Pos, s: str, ch: float, n: float) -> str:
     """StrPart(Str, ChPos, Len): Len characters from position ChPos (1 = first). A part
     outside the string is an error (the reference: "runtime error if ChPos + Len - 1 is
@@ -157,7 +158,7 @@ def _strpart(ctx: Runtime, pos: Pos, s: str, ch: float, n: float) -> str:
     return s[i : i + int(n)]
 
 
-@reg("NumToStr", [P("Val", NUM), P("Dec", NUM), P("Exp", T.SWITCH, opt=True)], STRING)
+@simulate("NumToStr")
 def _numtostr(ctx: Runtime, pos: Pos, x: float, dec: float, exp: Any) -> str:
     """NumToStr(Val, Dec [\\Exp]): Dec decimals, rounded; \\Exp gives exponent form."""
     if dec != math.floor(dec) or dec < 0 or dec > 15:
@@ -165,7 +166,7 @@ def _numtostr(ctx: Runtime, pos: Pos, x: float, dec: float, exp: Any) -> str:
     return num_to_str(x, int(dec), bool(exp))
 
 
-@reg("DnumToStr", [P("Val", T.DNUM), P("Dec", NUM), P("Exp", T.SWITCH, opt=True)], STRING)
+@simulate("DnumToStr")
 def _dnumtostr(ctx: Runtime, pos: Pos, x: float, dec: float, exp: Any) -> str:
     """DnumToStr(Val, Dec [\\Exp]): as NumToStr for a dnum."""
     if dec != math.floor(dec) or dec < 0 or dec > 15:
@@ -173,13 +174,13 @@ def _dnumtostr(ctx: Runtime, pos: Pos, x: float, dec: float, exp: Any) -> str:
     return num_to_str(x, int(dec), bool(exp))
 
 
-@reg("NumToDnum", [P("Value", NUM)], T.DNUM, pure=True)
+@simulate("NumToDnum", pure=True)
 def _numtodnum(x: float) -> float:
     """NumToDnum: the same value as a dnum (exact)."""
     return x
 
 
-@reg("DnumToNum", [P("Value", T.DNUM), P("Integer", T.SWITCH, opt=True)], NUM)
+@simulate("DnumToNum")
 def _dnumtonum(ctx: Runtime, pos: Pos, x: float, integer: Any) -> float:
     """DnumToNum(Value [\\Integer]): rounded to num; with \\Integer the value must be an
     integer that num holds exactly (|v| <= 8388608), else ERR_ARGVALERR."""
@@ -190,19 +191,19 @@ def _dnumtonum(ctx: Runtime, pos: Pos, x: float, integer: Any) -> float:
 
 
 # ---- vectors (pos) -----------------------------------------------------------------------------
-@reg("VectMagn", [P("Vector", T.POS)], NUM, pure=True)
+@simulate("VectMagn", pure=True)
 def _vectmagn(v: list[float]) -> float:
     """VectMagn(Vector): the length of a pos vector (mm)."""
     return f32(math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
 
 
-@reg("DotProd", [P("Vector1", T.POS), P("Vector2", T.POS)], NUM, pure=True)
+@simulate("DotProd", pure=True)
 def _dotprod(a: list[float], b: list[float]) -> float:
     """DotProd(Vector1, Vector2): the scalar product of two pos vectors."""
     return f32(a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
 
 
-@reg("Distance", [P("Point1", T.POS), P("Point2", T.POS)], NUM, pure=True)
+@simulate("Distance", pure=True)
 def _distance(a: list[float], b: list[float]) -> float:
     """Distance(Point1, Point2): the distance between two points (mm)."""
     return f32(math.dist(a, b))
@@ -253,8 +254,7 @@ def _f32v(v: Any) -> list[float]:
     return [f32(x) for x in v]
 
 
-@reg("OrientZYX", [P("ZAngle", NUM), P("YAngle", NUM), P("XAngle", NUM)], T.ORIENT,
-      pure=True)
+@simulate("OrientZYX", pure=True)
 def _orientzyx(z: float, y: float, x: float) -> list[float]:
     """OrientZYX(ZAngle, YAngle, XAngle): rotation about z, then the new y, then the new x
     (degrees)."""
@@ -271,8 +271,7 @@ def _matrix(q: Q) -> list[list[float]]:
     ]
 
 
-@reg("EulerZYX", [P("X", T.SWITCH, opt=True, group=1), P("Y", T.SWITCH, opt=True, group=1),
-                   P("Z", T.SWITCH, opt=True, group=1), P("Rotation", T.ORIENT)], NUM)
+@simulate("EulerZYX")
 def _eulerzyx(ctx: Runtime, pos: Pos, sx: Any, sy: Any, sz: Any, rot: list[float]) -> float:
     """EulerZYX(\\X|\\Y|\\Z, Rotation): one Euler angle (deg) of the ZYX decomposition that
     OrientZYX builds; exactly one switch must be given."""
@@ -290,7 +289,7 @@ def _eulerzyx(ctx: Runtime, pos: Pos, sx: Any, sy: Any, sz: Any, rot: list[float
     return f32(a * _R2D)
 
 
-@reg("NOrient", [P("Rotation", T.ORIENT)], T.ORIENT)
+@simulate("NOrient")
 def _norient(ctx: Runtime, pos: Pos, q: list[float]) -> list[float]:
     """NOrient: normalise an orient (the zero quaternion cannot be normalised)."""
     n = math.sqrt(sum(x * x for x in q))
@@ -304,7 +303,7 @@ def _pose(v: list[Any], pos: Pos, what: str) -> tuple[tuple[float, float, float]
     return (t[0], t[1], t[2]), _q(v[1], pos, what)
 
 
-@reg("PoseMult", [P("Pose1", T.POSE), P("Pose2", T.POSE)], T.POSE)
+@simulate("PoseMult")
 def _posemult(ctx: Runtime, pos: Pos, a: list[Any], b: list[Any]) -> list[Any]:
     """PoseMult(Pose1, Pose2) = Pose1 * Pose2 (frame composition)."""
     ta, qa = _pose(a, pos, "PoseMult")
@@ -313,7 +312,7 @@ def _posemult(ctx: Runtime, pos: Pos, a: list[Any], b: list[Any]) -> list[Any]:
     return [_f32v((ta[0] + r[0], ta[1] + r[1], ta[2] + r[2])), _f32v(qmul(qa, qb))]
 
 
-@reg("PoseInv", [P("Pose", T.POSE)], T.POSE)
+@simulate("PoseInv")
 def _poseinv(ctx: Runtime, pos: Pos, a: list[Any]) -> list[Any]:
     """PoseInv: the inverse frame transformation."""
     t, q = _pose(a, pos, "PoseInv")
@@ -322,7 +321,7 @@ def _poseinv(ctx: Runtime, pos: Pos, a: list[Any]) -> list[Any]:
     return [_f32v((-r[0], -r[1], -r[2])), _f32v(qi)]
 
 
-@reg("PoseVect", [P("Pose", T.POSE), P("Pos", T.POS)], T.POS)
+@simulate("PoseVect")
 def _posevect(ctx: Runtime, pos: Pos, a: list[Any], p: list[float]) -> list[float]:
     """PoseVect(Pose, Pos): the point Pos (given in the pose's frame) in the outer frame."""
     t, q = _pose(a, pos, "PoseVect")
@@ -330,8 +329,7 @@ def _posevect(ctx: Runtime, pos: Pos, a: list[Any], p: list[float]) -> list[floa
     return _f32v((t[0] + r[0], t[1] + r[1], t[2] + r[2]))
 
 
-@reg("Offs", [P("Point", T.ROBTARGET), P("XOffset", NUM), P("YOffset", NUM),
-               P("ZOffset", NUM)], T.ROBTARGET, pure=True)
+@simulate("Offs", pure=True)
 def _offs(p: list[Any], dx: float, dy: float, dz: float) -> list[Any]:
     """Offs(Point, X, Y, Z): the robtarget displaced in the work object frame (mm)."""
     out = T.ROBTARGET.copy(p)  # type: ignore[misc]
@@ -340,9 +338,7 @@ def _offs(p: list[Any], dx: float, dy: float, dz: float) -> list[Any]:
     return out
 
 
-@reg("RelTool", [P("Point", T.ROBTARGET), P("Dx", NUM), P("Dy", NUM), P("Dz", NUM),
-                  P("Rx", NUM, opt=True), P("Ry", NUM, opt=True), P("Rz", NUM, opt=True)],
-      T.ROBTARGET)
+@simulate("RelTool")
 def _reltool(ctx: Runtime, pos: Pos, p: list[Any], dx: float, dy: float, dz: float,
              rx: Any, ry: Any, rz: Any) -> list[Any]:
     """RelTool(Point, Dx, Dy, Dz [\\Rx] [\\Ry] [\\Rz]): displacement (mm) and rotation (deg)
@@ -361,10 +357,7 @@ def _reltool(ctx: Runtime, pos: Pos, p: list[Any], dx: float, dy: float, dz: flo
 
 
 # ---- program flow and output -------------------------------------------------------------------
-@reg("TPWrite", [P("String", STRING), P("Num", NUM, opt=True, group=1),
-                  P("Bool", BOOL, opt=True, group=1), P("Pos", T.POS, opt=True, group=1),
-                  P("Orient", T.ORIENT, opt=True, group=1), P("Dnum", T.DNUM, opt=True,
-                                                             group=1)])
+@simulate("TPWrite")
 def _tpwrite(ctx: Runtime, pos: Pos, s: str, num: Any, b: Any, p: Any, o: Any,
              dn: Any) -> None:
     """TPWrite String [\\Num]|[\\Bool]|[\\Pos]|[\\Orient]|[\\Dnum]: one line on the
@@ -386,9 +379,7 @@ def _tpwrite(ctx: Runtime, pos: Pos, s: str, num: Any, b: Any, p: Any, o: Any,
     ctx.write(s)
 
 
-@reg("ErrWrite", [P("W", T.SWITCH, opt=True), P("I", T.SWITCH, opt=True),
-                   P("Header", STRING), P("Reason", STRING), P("RL2", STRING, opt=True),
-                   P("RL3", STRING, opt=True), P("RL4", STRING, opt=True)])
+@simulate("ErrWrite")
 def _errwrite(ctx: Runtime, pos: Pos, w: Any, i: Any, header: str, reason: str, rl2: Any,
               rl3: Any, rl4: Any) -> None:
     """ErrWrite [\\W|\\I] Header Reason [\\RL2] [\\RL3] [\\RL4]: a user message in the event
@@ -398,7 +389,7 @@ def _errwrite(ctx: Runtime, pos: Pos, w: Any, i: Any, header: str, reason: str, 
     ctx.log_event(level, header, lines, pos)
 
 
-@reg("WaitTime", [P("InPos", T.SWITCH, opt=True), P("Time", NUM)])
+@simulate("WaitTime")
 def _waittime(ctx: Runtime, pos: Pos, inpos: Any, t: float) -> None:
     """WaitTime [\\InPos] Time: wait Time seconds (simulated clock); Time must be >= 0."""
     if t < 0:
@@ -408,13 +399,13 @@ def _waittime(ctx: Runtime, pos: Pos, inpos: Any, t: float) -> None:
     ctx.world.advance(t, pos, ctx.call_controller)
 
 
-@reg("Stop", [P("NoRegain", T.SWITCH, opt=True), P("AllMoveTasks", T.SWITCH, opt=True)])
+@simulate("Stop")
 def _stop(ctx: Runtime, pos: Pos, a: Any, b: Any) -> None:
     """Stop: program execution stops here (the run ends normally)."""
     ctx.stop(pos)
 
 
-@reg("BookErrNo", [P("ErrorName", T.ERRNUM, mode="VAR")])
+@simulate("BookErrNo")
 def _bookerrno(ctx: Runtime, pos: Pos, ref: Any) -> None:
     """BookErrNo ErrorName: book a new error number for RAISE into the errnum variable."""
     c, k, _ = ref
@@ -422,28 +413,28 @@ def _bookerrno(ctx: Runtime, pos: Pos, ref: Any) -> None:
 
 
 # ---- Incr, Decr, Add, Clear (num or dnum) ------------------------------------------------------
-@reg("Incr", [P("Name", ANYNUM, mode="INOUT")])
+@simulate("Incr")
 def _incr(ctx: Runtime, pos: Pos, ref: Any) -> None:
     """Incr Name: add 1."""
     c, k, rnd = ref
     c[k] = rnd(c[k] + 1)
 
 
-@reg("Decr", [P("Name", ANYNUM, mode="INOUT")])
+@simulate("Decr")
 def _decr(ctx: Runtime, pos: Pos, ref: Any) -> None:
     """Decr Name: subtract 1."""
     c, k, rnd = ref
     c[k] = rnd(c[k] - 1)
 
 
-@reg("Add", [P("Name", ANYNUM, mode="INOUT"), P("AddValue", ANYNUM)])
+@simulate("Add")
 def _add(ctx: Runtime, pos: Pos, ref: Any, v: float) -> None:
     """Add Name, AddValue: add a (possibly negative) value."""
     c, k, rnd = ref
     c[k] = rnd(c[k] + v)
 
 
-@reg("Clear", [P("Name", ANYNUM, mode="INOUT")])
+@simulate("Clear")
 def _clear(ctx: Runtime, pos: Pos, ref: Any) -> None:
     """Clear Name: set to 0."""
     c, k, _ = ref
@@ -500,17 +491,6 @@ def jointtarget_value(j: C.JointTarget) -> list[Any]:
     return [_f32v(j.robax), _f32v(j.extax)]
 
 
-_MOVE_OPTS = [P("ID", NUM, opt=True)]
-
-
-def _speed_opts() -> list[BParam]:
-    return [P("V", NUM, opt=True), P("T", NUM, opt=True)]
-
-
-def _zone_opts() -> list[BParam]:
-    return [P("Z", NUM, opt=True), P("Inpos", T.RType("stoppointdata", "record"), opt=True)]
-
-
 def _speed(ctx: Runtime, speed: list[float], v: Any) -> C.SpeedData:
     """speeddata with \\V overriding v_tcp (mm/s); named after the Speed argument."""
     s = speed_obj(speed, ctx.arg_names.get("SPEED", ""))
@@ -554,10 +534,7 @@ def _motion_tool_wobj(ctx: Runtime, tool: Any, wobj: Any) -> tuple[C.ToolData, C
     return tw, ww
 
 
-@reg("MoveL", [P("Conc", T.SWITCH, opt=True), P("ToPoint", T.ROBTARGET), *_MOVE_OPTS,
-                P("Speed", T.SPEEDDATA), *_speed_opts(), P("Zone", T.ZONEDATA), *_zone_opts(),
-                P("Tool", T.TOOLDATA, mode="PERS"), P("WObj", T.WOBJDATA, mode="PERS", opt=True),
-                P("Corr", T.SWITCH, opt=True)])
+@simulate("MoveL")
 def _movel(ctx: Runtime, pos: Pos, conc: Any, to: Any, id_: Any, speed: Any, v: Any, t: Any,
            zone: Any, z: Any, inpos: Any, tool: Any, wobj: Any, corr: Any) -> None:
     """MoveL [\\Conc] ToPoint [\\ID] Speed [\\V]|[\\T] Zone [\\Z] [\\Inpos] Tool [\\WObj]
@@ -568,9 +545,7 @@ def _movel(ctx: Runtime, pos: Pos, conc: Any, to: Any, id_: Any, speed: Any, v: 
                         _zone(ctx, zone, z), tw, ww, time=_time(t), pos=pos)
 
 
-@reg("MoveJ", [P("Conc", T.SWITCH, opt=True), P("ToPoint", T.ROBTARGET), *_MOVE_OPTS,
-                P("Speed", T.SPEEDDATA), *_speed_opts(), P("Zone", T.ZONEDATA), *_zone_opts(),
-                P("Tool", T.TOOLDATA, mode="PERS"), P("WObj", T.WOBJDATA, mode="PERS", opt=True)])
+@simulate("MoveJ")
 def _movej(ctx: Runtime, pos: Pos, conc: Any, to: Any, id_: Any, speed: Any, v: Any, t: Any,
            zone: Any, z: Any, inpos: Any, tool: Any, wobj: Any) -> None:
     """MoveJ [\\Conc] ToPoint [\\ID] Speed [\\V]|[\\T] Zone [\\Z] [\\Inpos] Tool [\\WObj]:
@@ -581,10 +556,7 @@ def _movej(ctx: Runtime, pos: Pos, conc: Any, to: Any, id_: Any, speed: Any, v: 
                         _zone(ctx, zone, z), tw, ww, time=_time(t), pos=pos)
 
 
-@reg("MoveC", [P("Conc", T.SWITCH, opt=True), P("CirPoint", T.ROBTARGET),
-                P("ToPoint", T.ROBTARGET), *_MOVE_OPTS, P("Speed", T.SPEEDDATA), *_speed_opts(),
-                P("Zone", T.ZONEDATA), *_zone_opts(), P("Tool", T.TOOLDATA, mode="PERS"),
-                P("WObj", T.WOBJDATA, mode="PERS", opt=True), P("Corr", T.SWITCH, opt=True)])
+@simulate("MoveC")
 def _movec(ctx: Runtime, pos: Pos, conc: Any, cir: Any, to: Any, id_: Any, speed: Any, v: Any,
            t: Any, zone: Any, z: Any, inpos: Any, tool: Any, wobj: Any, corr: Any) -> None:
     """MoveC [\\Conc] CirPoint ToPoint [\\ID] Speed [\\V]|[\\T] Zone [\\Z] [\\Inpos] Tool
@@ -596,11 +568,7 @@ def _movec(ctx: Runtime, pos: Pos, conc: Any, cir: Any, to: Any, id_: Any, speed
                         _speed(ctx, speed, v), _zone(ctx, zone, z), tw, ww, time=_time(t), pos=pos)
 
 
-@reg("MoveAbsJ", [P("Conc", T.SWITCH, opt=True), P("ToJointPos", T.JOINTTARGET),
-                   P("NoEOffs", T.SWITCH, opt=True), *_MOVE_OPTS, P("Speed", T.SPEEDDATA),
-                   *_speed_opts(), P("Zone", T.ZONEDATA), *_zone_opts(),
-                   P("Tool", T.TOOLDATA, mode="PERS"),
-                   P("WObj", T.WOBJDATA, mode="PERS", opt=True)])
+@simulate("MoveAbsJ")
 def _moveabsj(ctx: Runtime, pos: Pos, conc: Any, to: Any, noeoffs: Any, id_: Any, speed: Any,
               v: Any, t: Any, zone: Any, z: Any, inpos: Any, tool: Any, wobj: Any) -> None:
     """MoveAbsJ [\\Conc] ToJointPos [\\NoEOffs] [\\ID] Speed [\\V]|[\\T] Zone [\\Z]
@@ -610,7 +578,7 @@ def _moveabsj(ctx: Runtime, pos: Pos, conc: Any, to: Any, noeoffs: Any, id_: Any
                         _speed(ctx, speed, v), _zone(ctx, zone, z), tw, ww, time=_time(t), pos=pos)
 
 
-@reg("ConfJ", [P("On", T.SWITCH, opt=True, group=1), P("Off", T.SWITCH, opt=True, group=1)])
+@simulate("ConfJ")
 def _confj(ctx: Runtime, pos: Pos, on: Any, off: Any) -> None:
     """ConfJ \\On|\\Off: configuration supervision for joint moves."""
     if (on is ABSENT) == (off is ABSENT):
@@ -618,7 +586,7 @@ def _confj(ctx: Runtime, pos: Pos, on: Any, off: Any) -> None:
     ctx.call_controller(pos, ctx.controller.conf_j, on is not ABSENT, pos)
 
 
-@reg("ConfL", [P("On", T.SWITCH, opt=True, group=1), P("Off", T.SWITCH, opt=True, group=1)])
+@simulate("ConfL")
 def _confl(ctx: Runtime, pos: Pos, on: Any, off: Any) -> None:
     """ConfL \\On|\\Off: configuration supervision for linear and circular moves."""
     if (on is ABSENT) == (off is ABSENT):
@@ -626,9 +594,7 @@ def _confl(ctx: Runtime, pos: Pos, on: Any, off: Any) -> None:
     ctx.call_controller(pos, ctx.controller.conf_l, on is not ABSENT, pos)
 
 
-@reg("SingArea", [P("Wrist", T.SWITCH, opt=True, group=1),
-                   P("LockAxis4", T.SWITCH, opt=True, group=1),
-                   P("Off", T.SWITCH, opt=True, group=1)])
+@simulate("SingArea")
 def _singarea(ctx: Runtime, pos: Pos, wrist: Any, lock: Any, off: Any) -> None:
     """SingArea \\Wrist|\\LockAxis4|\\Off: interpolation near singular points."""
     modes = [m for m, s in (("Wrist", wrist), ("LockAxis4", lock), ("Off", off))
@@ -638,9 +604,7 @@ def _singarea(ctx: Runtime, pos: Pos, wrist: Any, lock: Any, off: Any) -> None:
     ctx.call_controller(pos, ctx.controller.sing_area, modes[0], pos)
 
 
-@reg("CRobT", [P("TaskRef", T.RType("taskid", "record"), opt=True),
-                P("TaskName", STRING, opt=True), P("Tool", T.TOOLDATA, mode="PERS", opt=True),
-                P("WObj", T.WOBJDATA, mode="PERS", opt=True)], T.ROBTARGET)
+@simulate("CRobT")
 def _crobt(ctx: Runtime, pos: Pos, tr: Any, tn: Any, tool: Any, wobj: Any) -> list[Any]:
     """CRobT([\\Tool] [\\WObj]): the current robtarget. An omitted \\Tool or \\WObj is the
     active one (that of the last motion instruction; tool0 / wobj0 before any motion)."""
@@ -653,15 +617,13 @@ def _crobt(ctx: Runtime, pos: Pos, tr: Any, tn: Any, tool: Any, wobj: Any) -> li
     return robtarget_value(r)
 
 
-@reg("CJointT", [P("TaskRef", T.RType("taskid", "record"), opt=True),
-                  P("TaskName", STRING, opt=True)], T.JOINTTARGET)
+@simulate("CJointT")
 def _cjointt(ctx: Runtime, pos: Pos, tr: Any, tn: Any) -> list[Any]:
     """CJointT(): the current joint angles (deg)."""
     return jointtarget_value(ctx.call_controller(pos, ctx.controller.c_joint_t, pos))
 
 
-@reg("CalcRobT", [P("Joint_target", T.JOINTTARGET), P("Tool", T.TOOLDATA, mode="PERS"),
-                   P("WObj", T.WOBJDATA, mode="PERS", opt=True)], T.ROBTARGET)
+@simulate("CalcRobT")
 def _calcrobt(ctx: Runtime, pos: Pos, j: Any, tool: Any, wobj: Any) -> list[Any]:
     """CalcRobT(Joint_target, Tool [\\WObj]): forward kinematics by the controller."""
     tw, ww = _tool_wobj(ctx, tool, wobj)
@@ -669,9 +631,7 @@ def _calcrobt(ctx: Runtime, pos: Pos, j: Any, tool: Any, wobj: Any) -> list[Any]
     return robtarget_value(r)
 
 
-@reg("CalcJointT", [P("UseCurWObjPos", T.SWITCH, opt=True), P("Rob_target", T.ROBTARGET),
-                     P("Tool", T.TOOLDATA, mode="PERS"),
-                     P("WObj", T.WOBJDATA, mode="PERS", opt=True)], T.JOINTTARGET)
+@simulate("CalcJointT")
 def _calcjointt(ctx: Runtime, pos: Pos, cur: Any, r: Any, tool: Any, wobj: Any) -> list[Any]:
     """CalcJointT(Rob_target, Tool [\\WObj]): inverse kinematics by the controller."""
     _check_point(r, pos, "CalcJointT")
@@ -761,4 +721,4 @@ def _movecdo(ctx: Runtime, pos: Pos, cir: Any, to: Any, speed: Any, t: Any, zone
 # Every other RobotWare built-in of the catalogue becomes a "not simulated" stop.
 fill_not_simulated()
 
-__all__ = ["ABSENT", "BUILTINS", "BParam", "Builtin", "ControllerError", "P", "rt_error"]
+__all__ = ["ABSENT", "BUILTINS", "BParam", "Builtin", "ControllerError", "rt_error"]

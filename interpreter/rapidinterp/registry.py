@@ -1,10 +1,9 @@
 """The one registry of built-ins (:data:`BUILTINS`) and the ways to fill it.
 
-Signatures come from two places: the RobotWare catalogue (:mod:`rapidinterp.catalogue`, data)
-for everything added with :func:`simulate`, and explicit parameter lists (:func:`reg`) for the
-original math, string and motion built-ins. :func:`fill_not_simulated` then gives every
-catalogue entry without an implementation a stop that ``run`` reports as "not simulated"; the
-checker knows their signatures all the same. Implementations live in :mod:`.builtins` and
+Every signature comes from the RobotWare catalogue (:mod:`rapidinterp.catalogue`, data): an
+implementation registers with :func:`simulate` under its name. :func:`fill_not_simulated` then
+gives every catalogue entry without an implementation a stop that ``run`` reports as "not
+simulated"; the checker knows their signatures all the same. Implementations live in :mod:`.builtins` and
 :mod:`.builtins_io`; none of them imports the compiler.
 """
 
@@ -19,8 +18,7 @@ from .catalogue import SIGNATURES
 from .errors import NotSimulated, Pos, RapidRuntimeError
 from .values import ERROR_NUMBERS
 
-__all__ = ["BUILTINS", "BParam", "Builtin", "P", "fill_not_simulated", "reg", "rt_error",
-           "simulate"]
+__all__ = ["BUILTINS", "BParam", "Builtin", "fill_not_simulated", "rt_error", "simulate"]
 
 
 @dataclass(frozen=True)
@@ -60,37 +58,24 @@ class Builtin:
 BUILTINS: dict[str, Builtin] = {}
 
 
-def reg(name: str, params: list[BParam], rtype: T.RType | None = None,
-        pure: bool = False) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
-    """Register an implementation with an explicit signature."""
-    def deco(fn: Callable[..., Any]) -> Callable[..., Any]:
-        BUILTINS[name.upper()] = Builtin(name, tuple(params), fn, rtype, pure)
-        return fn
-    return deco
-
-
 def _params(name: str) -> tuple[BParam, ...]:
     sig = SIGNATURES[name.upper()]
     return tuple(BParam(p.name, p.type, p.mode, p.optional, p.group, p.ndims)
                  for p in sig.params)
 
 
-def simulate(name: str, lazy: tuple[str, ...] = ()) -> Callable[[Callable[..., Any]],
-                                                                 Callable[..., Any]]:
-    """Register the implementation of a catalogue built-in (its signature is the table's)."""
+def simulate(name: str, lazy: tuple[str, ...] = (), pure: bool = False
+             ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Register the implementation of a catalogue built-in (its signature is the table's).
+    ``pure``: the implementation takes only the argument values (no ``ctx``, ``pos``): the
+    fast path for math."""
     sig = SIGNATURES[name.upper()]
 
     def deco(fn: Callable[..., Any]) -> Callable[..., Any]:
-        BUILTINS[name.upper()] = Builtin(sig.name, _params(name), fn, sig.rtype,
+        BUILTINS[name.upper()] = Builtin(sig.name, _params(name), fn, sig.rtype, pure,
                                          lazy=frozenset(x.upper() for x in lazy))
         return fn
     return deco
-
-
-def P(name: str, t: T.RType, mode: str | None = None, opt: bool = False,
-      group: int | None = None, ndims: int = 0) -> BParam:
-    """Shorthand for a parameter."""
-    return BParam(name, t, mode, opt, group, ndims)
 
 
 def rt_error(errname: str, message: str, pos: Pos) -> RapidRuntimeError:
