@@ -3,8 +3,8 @@
 Every signature comes from the RobotWare catalogue (:mod:`rapidinterp.catalogue`, data): an
 implementation registers with :func:`simulate` under its name. :func:`fill_not_simulated` then
 gives every catalogue entry without an implementation a stop that ``run`` reports as "not
-simulated"; the checker knows their signatures all the same. Implementations live in :mod:`.builtins` and
-:mod:`.builtins_io`; none of them imports the compiler.
+simulated"; the checker knows their signatures all the same. Implementations live in
+:mod:`.builtins` and :mod:`.builtins_io`; none of them imports the compiler.
 """
 
 from __future__ import annotations
