@@ -194,7 +194,10 @@ class World:
             if ok:
                 return True
             polled = self.time_reads != reads0
-            nxt = self.next_event({n.upper() for n in names} if not polled and names else None)
+            # Only the signals it reads can make it true, unless a TRAP (ordered by any
+            # signal) may change data it reads: then every change counts.
+            narrow = names and not polled and not self.ints.signal_subs
+            nxt = self.next_event({n.upper() for n in names} if narrow else None)
             if polled:
                 step = self.controller.now + poll
                 nxt = step if nxt is None else min(nxt, step)

@@ -10,7 +10,6 @@ from __future__ import annotations
 import inspect
 
 import pytest
-
 from rapidinterp import rtypes as T  # noqa: N812
 from rapidinterp.catalogue import SIGNATURES, CatalogueError, load
 from rapidinterp.registry import BUILTINS

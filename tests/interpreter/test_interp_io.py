@@ -170,6 +170,13 @@ def test_waituntil_on_signals_on_the_clock_and_on_a_trap() -> None:
     assert res.controller.now == pytest.approx(0.9)
 
 
+def test_waituntil_on_data_a_signal_trap_changes() -> None:
+    io = IOSetup(SIGS, parse_inputs("0.4, diReady, 1\n", "in"))
+    _, res = run("CONNECT i WITH tr;\nISignalDI diReady, 1, i;\nWaitUntil doGun = 0 AND seen;",
+                 decls="VAR intnum i;\nVAR bool seen;\nTRAP tr\n  seen := TRUE;\nENDTRAP", io=io)
+    assert res.controller.now == pytest.approx(0.4)
+
+
 # ---- interrupts ----------------------------------------------------------------------------
 def test_itimer_traps_run_between_instructions_at_their_times() -> None:
     _, res = run('CONNECT t WITH tick;\nITimer 0.25, t;\nWaitTime 1;\nIDelete t;\nWaitTime 1;\n'
