@@ -99,6 +99,16 @@ def test_equipment_lag_and_time_triggers() -> None:
     assert spray[1][0] == pytest.approx(t0 + 1.8)  # 0.2 s before the end of 2 s
 
 
+def test_an_output_starts_at_its_signal_file_value_in_the_log() -> None:
+    io = IOSetup(parse_signals("doAir, DO, 1\ndoSpray, DO\n"))
+    run = run_sources_io(PROGRAM.replace("  SetDO doAir, 1;\n", ""), io=io)
+    cols = run.log.columns()
+    last = run.controller.motions[-1]
+    before = run.log.t <= last.t_start + last.duration - 1e-9
+    assert np.all(cols["doAir"][before] == 1.0)  # initial 1 until SetDO doAir, 0 at the end
+    assert run.world.io.get("doAir").history[0][1] == 0.0
+
+
 def test_waitdi_handshake_advances_the_controller_clock() -> None:
     prog = PROGRAM.replace("  WaitTime 0.1;\n", "  WaitDI diAirOk, 1;\n")
     with pytest.raises(RapidError, match="WaitDI diAirOk = 1 can never be satisfied"):

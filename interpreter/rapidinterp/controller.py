@@ -204,6 +204,8 @@ class Controller(ABC):
         self.now = 0.0  # simulated clock, s
         #: Output signal changes as ``(time s, name, value)``, in the order reported.
         self.signal_log: list[tuple[float, str, float]] = []
+        #: Initial values of the outputs that do not start at 0 (from the signal file).
+        self.signal_initial: dict[str, float] = {}
         #: TCP path length (mm) of the last motion; :meth:`motion_profile` uses it.
         self.last_length_mm = 0.0
 

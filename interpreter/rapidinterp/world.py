@@ -71,6 +71,9 @@ class World:
                  start: _dt.datetime = DEFAULT_START) -> None:
         self.controller = controller
         self.io = SignalTable(signals)
+        controller.signal_initial = {
+            s.name: s.initial for s in signals or ()
+            if s.initial != 0 and self.io.signals[s.name.upper()].is_output}
         self.ints = Interrupts()
         self.io.listener = self._changed
         self._inputs = inputs

@@ -573,9 +573,9 @@ class IRB140Controller(Controller):
             ts = np.array([c[0] for c in changes if c[1] == name])
             vs = np.array([c[2] for c in changes if c[1] == name])
             idx = np.searchsorted(ts, t + 1e-12, side="right") - 1
-            # Before its first change an output is 0 (the signal file's initial values are
-            # the interpreter's; an output it reports starts from 0 unless set otherwise).
-            cols[name] = np.where(idx >= 0, vs[np.maximum(idx, 0)], 0.0)
+            # Before its first change an output has its initial value (the signal file's).
+            cols[name] = np.where(idx >= 0, vs[np.maximum(idx, 0)],
+                                  self.signal_initial.get(name, 0.0))
         return cols
 
     # ------------------------------------------------------------------------------ triggers
