@@ -4,10 +4,10 @@ and tell from the gun signal when and where it painted.
 The interpreter keeps the signals (:mod:`rapidinterp.signals`: every change of every signal
 with its simulated time, s); the IRB 140 controller model logs each changed output as a column
 of its joint log (:attr:`rapidgen.sim.controller.JointLog.signals`). This module joins the two
-with the controller's motions:
+with the controller's motions. A run with I/O is :func:`rapidgen.sim.runner.run_program` with
+``io=`` an :class:`~rapidinterp.api.IOSetup` (``--signals``, ``--inputs``, ``--answers``); its
+result carries the ``world`` these functions read.
 
-* :func:`run_program_io` / :func:`run_sources_io`: :func:`rapidgen.sim.runner.run_program` with
-  an :class:`~rapidinterp.api.IOSetup` (``--signals``, ``--inputs``, ``--answers``);
 * :func:`gun_signal`: which output is the gun (the one named, else the first a trigger set,
   else the first digital output the program changed);
 * :func:`on_intervals`: the time intervals (s) in which an output was on;
@@ -17,33 +17,15 @@ with the controller's motions:
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
-from rapidinterp.api import IOSetup, load_files, load_sources
-from rapidinterp.api import RunResult as InterpResult
 from rapidinterp.errors import RapidError
 from rapidinterp.world import World
 
-from rapidgen.robot.spec import Robot
-from rapidgen.sim.controller import DEFAULT_PERIOD, IRB140Controller, JointLog, MotionRecord
+from rapidgen.sim.controller import IRB140Controller, MotionRecord
 
-__all__ = ["IORun", "PaintedMotion", "gun_signal", "on_intervals", "painted_motions",
-           "run_program_io", "run_sources_io"]
-
-
-@dataclass
-class IORun:
-    """A run with its I/O: ``lines`` (TPWrite), ``log`` (joint log, with a column per changed
-    output), ``controller`` (motions, warnings), ``how`` it ended and the ``world`` (signals
-    with their history: ``world.io.get(name).history`` is ``[(t s, value), ...]``)."""
-
-    lines: list[str]
-    log: JointLog
-    controller: IRB140Controller
-    how: str
-    world: World
+__all__ = ["PaintedMotion", "gun_signal", "on_intervals", "painted_motions"]
 
 
 @dataclass(frozen=True)
@@ -55,32 +37,6 @@ class PaintedMotion:
     motion: MotionRecord
     painted_s: float
     fraction: float
-
-
-def run_program_io(mod_paths: Iterable[str | Path], entry: str = "main", *,
-                   io: IOSetup | None = None, robot: Robot | str | Path = "irb140",
-                   period: float = DEFAULT_PERIOD, start_joints: Sequence[float] | None = None,
-                   output: Callable[[str], None] | None = None, log: bool = True) -> IORun:
-    """Run PROC ``entry`` of the modules on the IRB 140 controller model with ``io``."""
-    controller = IRB140Controller(robot, period=period, start_joints=start_joints, log=log)
-    prog = load_files([Path(p) for p in mod_paths], controller=controller, output=output, io=io)
-    return _finish(prog.run(entry), controller)
-
-
-def run_sources_io(sources: Mapping[str, str] | str, entry: str = "main", *,
-                   io: IOSetup | None = None, robot: Robot | str | Path = "irb140",
-                   period: float = DEFAULT_PERIOD, start_joints: Sequence[float] | None = None,
-                   output: Callable[[str], None] | None = None, log: bool = True) -> IORun:
-    """:func:`run_program_io` for module texts."""
-    controller = IRB140Controller(robot, period=period, start_joints=start_joints, log=log)
-    prog = load_sources(sources, controller=controller, output=output, io=io)
-    return _finish(prog.run(entry), controller)
-
-
-def _finish(result: InterpResult, controller: IRB140Controller) -> IORun:
-    assert result.world is not None  # RapidProgram.run always gives the world
-    return IORun(list(result.lines), controller.joint_log(), controller, result.how,
-                 result.world)
 
 
 def gun_signal(world: World, name: str | None = None) -> str | None:

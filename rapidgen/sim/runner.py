@@ -1,10 +1,10 @@
 """Run RAPID modules against the IRB 140 controller model: the Python entry point of ``run``.
 
 :func:`run_program` loads and checks the modules with the interpreter (:mod:`rapidinterp`),
-runs the entry routine with an :class:`~rapidgen.sim.controller.IRB140Controller` behind the motion
-instructions and returns the ``TPWrite`` lines, the joint log and the controller. Errors are the
-interpreter's (:class:`rapidinterp.errors.RapidError`, positioned ``FILE:LINE:COL``); on an error
-no log file is written.
+runs the entry routine with an :class:`~rapidgen.sim.controller.IRB140Controller` behind
+the motion instructions and returns the ``TPWrite`` lines, the joint log, the controller and
+the signals. Errors are the interpreter's (:class:`rapidinterp.errors.RapidError`, positioned
+``FILE:LINE:COL``); on an error no log file is written.
 """
 
 from __future__ import annotations
@@ -13,8 +13,9 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from rapidinterp.api import IOSetup, load_files, load_sources
 from rapidinterp.api import RunResult as InterpResult
-from rapidinterp.api import load_files, load_sources
+from rapidinterp.world import World
 
 from rapidgen.robot.spec import Robot
 from rapidgen.sim.controller import DEFAULT_PERIOD, IRB140Controller, JointLog, finish_run
@@ -26,12 +27,15 @@ __all__ = ["RunResult", "run_program"]
 class RunResult:
     """What a run produced: ``lines`` (TPWrite, in order), ``log`` (the joint log), the
     ``controller`` (motions, warnings, final state; ``controller.now`` is the simulated time in
-    s) and ``how`` the program ended (``end``, ``EXIT`` or ``Stop``)."""
+    s), ``how`` the program ended (``end``, ``EXIT`` or ``Stop``) and the ``world``: signals
+    with their history (``world.io.get(name).history`` is ``[(t s, value), ...]``; see
+    :mod:`rapidgen.sim.io` for the gun's on-intervals and the painted motions)."""
 
     lines: list[str]
     log: JointLog
     controller: IRB140Controller
     how: str
+    world: World
 
 
 def run_program(
@@ -43,6 +47,8 @@ def run_program(
     period: float = DEFAULT_PERIOD,
     start_joints: Sequence[float] | None = None,
     output: Callable[[str], None] | None = None,
+    io: IOSetup | None = None,
+    log: bool = True,
 ) -> RunResult:
     """Run PROC ``entry`` of RAPID modules on the controller model.
 
@@ -50,13 +56,16 @@ def run_program(
     error messages cite). ``log_path``: write the joint log there as CSV (columns
     :data:`rapidgen.sim.controller.LOG_COLUMNS`). ``period`` (s): interpolation period.
     ``start_joints`` (deg): the joints at program start (default: the robot file's home).
-    ``output``: called with each TPWrite line as it is written.
+    ``output``: called with each TPWrite line as it is written. ``io``: signals, scripted
+    inputs and pendant answers (``--signals``, ``--inputs``, ``--answers``). ``log``: keep the
+    joint log (False for long runs whose motion records are enough).
     """
-    controller = IRB140Controller(robot, period=period, start_joints=start_joints)
+    controller = IRB140Controller(robot, period=period, start_joints=start_joints, log=log)
     if isinstance(modules, Mapping):
-        prog = load_sources(dict(modules), controller=controller, output=output)
+        prog = load_sources(dict(modules), controller=controller, output=output, io=io)
     else:
-        prog = load_files([Path(p) for p in modules], controller=controller, output=output)
+        prog = load_files([Path(p) for p in modules], controller=controller, output=output,
+                          io=io)
     return _finish(prog.run(entry), controller, log_path)
 
 
@@ -66,4 +75,6 @@ def _finish(result: InterpResult, controller: IRB140Controller,
     log = controller.joint_log()
     if log_path is not None:
         log.write_csv(log_path)
-    return RunResult(lines=list(result.lines), log=log, controller=controller, how=result.how)
+    assert result.world is not None  # RapidProgram.run always gives the world
+    return RunResult(lines=list(result.lines), log=log, controller=controller, how=result.how,
+                     world=result.world)
