@@ -1,6 +1,10 @@
-"""``rapidgen run FILE.mod [MORE.mod ...] [--entry main] [--log joints.csv]``.
+"""``rapidgen run FILE.mod [MORE.mod ...] [--entry main] [--log joints.csv] [--signals FILE]
+[--inputs FILE] [--answers FILE]``.
 
-Loads the modules, checks them (names, types, argument lists) and runs PROC ``--entry``. Each
+Loads the modules, checks them (names, types, argument lists) and runs PROC ``--entry``.
+``--signals``: the I/O configuration (name, type, initial value a line); ``--inputs``: scripted
+input changes (time or ``@OUTPUT=VALUE[+DELAY]``, signal, value); ``--answers``: pendant answers
+(instruction, value), formats in :mod:`rapidinterp.signals` and :mod:`rapidinterp.world`. Each
 TPWrite prints one line on stdout as it happens; ErrWrite messages go to stderr. Exit 0 when
 the program ends (normally, by EXIT or by Stop), 1 on a RAPID error, printed as
 ``FILE:LINE:COL: error: ...`` with the source line and a caret.
@@ -10,14 +14,16 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 
-from rapidinterp.api import load_files
+from rapidinterp.api import IOSetup, load_sources
 from rapidinterp.controller import Controller
-from rapidinterp.errors import RapidError
+from rapidinterp.errors import RapidError, StepBudgetExceeded
 from rapidinterp.evaluator import DEFAULT_STEP_BUDGET
 
 from rapidgen.errors import SourcePos, UserError
-from rapidgen.sim.controller import IRB140Controller
+from rapidgen.fileio import check_output_file, read_text_file, same_file
+from rapidgen.sim.controller import IRB140Controller, finish_run
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -27,7 +33,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the PROC to run (default: main)")
     parser.add_argument("--log", metavar="joints.csv", default=None,
                         help="write one row per controller interpolation step: t,j1..j6 (deg), "
-                             "x,y,z (mm), q1..q4, manipulability")
+                             "x,y,z (mm), q1..q4, manipulability, then one column per output "
+                             "signal the program changes")
+    parser.add_argument("--signals", metavar="FILE", default=None,
+                        help="the I/O configuration: 'name, type, initial value' a line (type "
+                             "DI, DO, AI, AO, GI, GO); without it undeclared signal names are "
+                             "taken as signals")
+    parser.add_argument("--inputs", metavar="FILE", default=None,
+                        help="scripted inputs: 'time, signal, value' or "
+                             "'@OUTPUT=VALUE[+DELAY], signal, value' a line")
+    parser.add_argument("--answers", metavar="FILE", default=None,
+                        help="pendant answers in order: 'TPReadFK, 2', 'TPReadNum, 12.5', "
+                             "'UIMsgBox, resYes' a line")
     parser.add_argument("--max-steps", type=int, default=DEFAULT_STEP_BUDGET, metavar="N",
                         help="stop after N loop iterations and calls, to end endless loops "
                              f"(default: {DEFAULT_STEP_BUDGET})")
@@ -35,9 +52,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def make_controller(args: argparse.Namespace) -> Controller:
     """The controller behind the motion instructions: the IRB 140 controller model
-    (:class:`rapidgen.controller.IRB140Controller`, 4 ms interpolation, start at the robot
+    (:class:`rapidgen.sim.controller.IRB140Controller`, 4 ms interpolation, start at the robot
     file's home), which keeps the joint log that ``--log`` writes."""
-    return IRB140Controller(log=args.log is not None)
+    return IRB140Controller()
 
 
 def _write_log(args: argparse.Namespace, controller: Controller) -> None:
@@ -45,6 +62,9 @@ def _write_log(args: argparse.Namespace, controller: Controller) -> None:
     controller's warnings (RobotWare-style events such as 50024) on stderr."""
     if not isinstance(controller, IRB140Controller):
         return
+    from rapidgen.sim.cycle import run_summary
+
+    sys.stderr.write(f"rapidgen run: {run_summary(controller)}\n")
     for pos, message in controller.warnings:
         sys.stderr.write(f"{pos}: warning: {message}\n")
     if args.log is not None:
@@ -65,16 +85,49 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(line + "\n")
         sys.stdout.flush()
 
+    if args.log is not None:
+        check_output_file(args.log, "joint log")
+        for f in args.files:
+            if same_file(f, args.log):
+                raise UserError(f"--log {args.log} is the same file as the module {f}: it "
+                                "would overwrite the program")
+    sources = {f: read_text_file(f, "RAPID module", latin1_fallback=True) for f in args.files}
+    prog = None
     try:
-        prog = load_files(args.files, controller=controller, output=out,
-                          step_budget=args.max_steps)
+        io = IOSetup.from_files(args.signals, args.inputs, args.answers)
+        prog = load_sources(sources, controller=controller, output=out,
+                            step_budget=args.max_steps, io=io)
         result = prog.run(args.entry)
+        if isinstance(controller, IRB140Controller):
+            finish_run(controller)  # the motions queued behind the last zone point
     except RapidError as exc:
         sys.stdout.flush()
-        sys.stderr.write(exc.format() + "\n")
+        # What the program wrote to the event log before the error comes first: RedTarget's
+        # diagnostic of a target outside the domain is written just before it raises.
+        if prog is not None:
+            _print_events(prog.runtime.events)
+        sys.stderr.write(_cli_words(exc, args) + "\n")
         return 1
-    for level, header, lines, pos in result.events:
-        text = " | ".join(lines)
-        sys.stderr.write(f"{pos}: ErrWrite {level}: {header}: {text}\n")
+    _print_events(result.events)
     _write_log(args, controller)
     return 0
+
+
+def _print_events(events: Sequence[tuple[str, str, list[str], object]]) -> None:
+    for level, header, lines, pos in events:
+        text = " | ".join(lines)
+        sys.stderr.write(f"{pos}: ErrWrite {level}: {header}: {text}\n")
+
+
+def _cli_words(exc: RapidError, args: argparse.Namespace) -> str:
+    """The interpreter's message in the command line's words (``--max-steps``, not the API's
+    ``step_budget=``), positioned at least at the entry routine's file."""
+    if isinstance(exc, StepBudgetExceeded):
+        pos = (SourcePos(exc.pos.file, exc.pos.line, exc.pos.column, exc.pos.source_line())
+               if exc.pos is not None else SourcePos(args.files[0]))
+        return UserError(
+            f"step budget exhausted: the program did not end within --max-steps "
+            f"{args.max_steps} loop iterations and calls (from PROC {args.entry}; an endless "
+            "loop, or a GOTO back to a label with no way out?); raise --max-steps if it is "
+            "meant to run that long", pos).format()
+    return exc.format()

@@ -3,7 +3,7 @@
 Pipeline (:func:`fit_model`, also used by the demo and the benchmarks):
 
 1. the path's TCP poses give the task points s (a task frame is chosen if the spray axis comes
-   near straight up or down, see :func:`rapidgen.task.choose_task_frame`), densified so that
+   near straight up or down, see :func:`rapidgen.fit.task.choose_task_frame`), densified so that
    neighbours are at most ``DENSE_SPACING`` apart;
 2. the three baselines (:mod:`rapidgen.fit.baselines`) on their own best branches; the best
    feasible one's peak joint speed norm caps the reference's joint speed;
@@ -59,7 +59,7 @@ DENSIFY = 4
 DEFAULT_SAMPLES = 5000
 DEFAULT_STEPS = 20
 DEFAULT_MU = 0.04
-#: Least-squares weightings of ``--weight`` (see rapidgen.fitting).
+#: Least-squares weightings of ``--weight`` (see rapidgen.fit.fitting).
 WEIGHTINGS = ("none", "curvature", "loss")
 #: Reweighting rounds of the "loss" weighting.
 LOSS_ITERATIONS = 3
@@ -192,14 +192,16 @@ def _reference_at_targets(task: Task, s_path: FloatArray, ref: reference.PathRef
 
 
 def reference_and_baselines(task: Task, path: TaskPath, s_path: FloatArray, phi_own: FloatArray,
-                            speed: float = reference.DEFAULT_PROGRAM_SPEED) -> PathReferenceRun:
+                            speed: float = reference.DEFAULT_PROGRAM_SPEED,
+                            branches: tuple[int, ...] | None = None) -> PathReferenceRun:
     """The baselines at the targets s_path[N, 5] (m, rad; own rotations phi_own[N], rad) and on
     the reference's path (every ``DENSE_SPACING``), and the path reference with the joint
     speed norm capped at the best feasible baseline's peak there (so the reference never
     turns the arm faster than the careful programmer's program does; uncapped when no baseline
     is feasible). A target where the reference interpolated between its points leaves the
     verification margin becomes a point of the reference's path, and the reference is
-    computed again (at most 3 times)."""
+    computed again (at most 3 times). ``branches``: the IK branches (cfx) the reference may use
+    (default all eight)."""
     t0 = time.perf_counter()
     tau = dense_parameter(s_path)
     bl = baselines_mod.compute_baselines(task, s_path, phi_own)
@@ -218,7 +220,8 @@ def reference_and_baselines(task: Task, path: TaskPath, s_path: FloatArray, phi_
         t2 = time.perf_counter()
         timings["baselines_s"] += t2 - t1 + (t1 - t0 if timings["baselines_s"] == 0 else 0)
         try:
-            ref = reference.path_reference(task, s_dense, dt, qdot_cap=cap)
+            ref = reference.path_reference(task, s_dense, dt, qdot_cap=cap,
+                                           branches=branches or tuple(range(8)))
         except UserError as exc:
             raise UserError(_name_point(exc.message, path, tau)) from None
         timings["reference_s"] += time.perf_counter() - t2
@@ -294,12 +297,15 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
               limit_margin: float = DEFAULT_LIMIT_MARGIN, progress: bool | None = None,
               max_degree: int = DEFAULT_MAX_DEGREE, fourier_order: int = 2,
               weighting: str = "none", speed: float = reference.DEFAULT_PROGRAM_SPEED,
-              segments: bool = True) -> FitOutcome:
+              segments: bool = True, branches: tuple[int, ...] | None = None
+              ) -> FitOutcome:
     """Run the whole fit (module docstring) and return the model with its measurements.
 
     ``speed`` (m/s): the programmed TCP speed at which the reference's transitions are checked
     when the path has no times. ``segments``: allow splitting (False: one p(s), verified and
-    reported, never split).
+    reported, never split). ``branches``: the IK branches (cfx) the reference may use (default
+    all eight); the round trip passes the program's own, so the rewritten targets keep its arm
+    configuration.
     """
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -321,7 +327,7 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     s_path[:, 3] = np.unwrap(s_path[:, 3])
     phi_own = np.unwrap(phi_own)
     try:
-        pr = reference_and_baselines(task, path, s_path, phi_own, speed)
+        pr = reference_and_baselines(task, path, s_path, phi_own, speed, branches)
     except UserError as exc:
         raise UserError(exc.message, SourcePos(file=source) if source else None) from None
     tau, s_dense, dt, ref = pr.tau, pr.s_dense, pr.dt, pr.reference

@@ -17,7 +17,8 @@ the free rotation phi about the spray axis are compared:
     the path-level reference (:func:`rapidgen.fit.reference.path_reference`): the best smooth
     phi for the whole path, the yardstick (interpolated linearly between targets).
 ``family_max``
-    diagnostic: the per-point local maximum of W(phi) = U * L nearest to the fit's phi.
+    diagnostic: the per-point local maximum of W(phi) = U * L nearest to the fit's phi
+    (``rapidgen.fit.reference.track_phi``).
 ``global_max``
     diagnostic: the highest local maximum of W(phi) on the model's IK branch (it may jump
     between families: a bound, not a motion a robot can follow).
@@ -28,7 +29,7 @@ follows continuity along the path. Where a strategy's pose is out of reach or an
 range, its configuration is NaN and the point is reported infeasible, never plotted as a zero.
 
 Units: inside Python m, rad, s. CSV files and plots: mm, deg, deg/s; the manipulability U is
-``|det J|`` (m^3, see ``rapidgen.task``).
+``|det J|`` (m^3, see ``rapidgen.fit.task``).
 """
 
 from __future__ import annotations
