@@ -225,7 +225,9 @@ def peak_joint_speed(q: FloatArray, dt: FloatArray) -> float:
     nan when a neighbour is infeasible (NaN)."""
     if q.shape[0] < 2:
         return 0.0
-    d = np.diff(np.unwrap(q, axis=0), axis=0)
+    qq = np.array(q, dtype=float)
+    qq[:, [3, 5]] = np.unwrap(qq[:, [3, 5]], axis=0)  # only axes 4 and 6 turn past +-180 deg
+    d = np.diff(qq, axis=0)
     v = np.linalg.norm(d, axis=1) / np.maximum(np.asarray(dt, dtype=float), 1e-9)
     return float(np.max(v)) if np.all(np.isfinite(v)) else math.nan
 

@@ -91,8 +91,8 @@ MIN_U_RATIO = 0.95
 MIN_GEOMEAN = 0.98
 #: Hit-and-run samples further than this (rad) from the reference belong to another family.
 SAMPLE_TOLERANCE = math.radians(15.0)
-#: The shortest segment (densified points) that is split further.
-MIN_SEGMENT = 6
+#: The shortest segment (densified points) that is split further (fit_p needs 10 points).
+MIN_SEGMENT = 10
 #: At most this many hit-and-run samples (those inside its box) join a segment's fit.
 SEGMENT_SAMPLES = 800
 #: At most this many segments in a model.
@@ -461,6 +461,7 @@ class _Piece:
     ok: bool
     ratio_min: float
     geomean: float
+    splittable: bool = True
 
 
 def _fit_segments(task: Task, s: FloatArray, ref: reference.PathReference, samp_s: FloatArray,
@@ -470,13 +471,13 @@ def _fit_segments(task: Task, s: FloatArray, ref: reference.PathReference, samp_
     """p(s) pieces covering the densified path, split in halves where one cannot follow."""
     n = s.shape[0]
 
-    def fit_range(a: int, b: int, first: bool) -> _Piece:
+    def fit_range(a: int, b: int, first: bool, ref_only: bool = False) -> _Piece:
         idx = np.arange(a, b + 1)
         if first:
             blo, bhi = lo, hi
         else:
             blo, bhi = sampling.task_box(s[idx])
-        inside = np.all((samp_s >= blo) & (samp_s <= bhi), axis=1)
+        inside = np.all((samp_s >= blo) & (samp_s <= bhi), axis=1) & (not ref_only)
         if not first and np.sum(inside) > SEGMENT_SAMPLES:
             # Evenly thinned (deterministic): a short piece needs few samples beside its points.
             keep = np.flatnonzero(inside)
@@ -489,8 +490,10 @@ def _fit_segments(task: Task, s: FloatArray, ref: reference.PathReference, samp_
         kw = dict(fit_kw)
         if not first:
             kw["max_degree"] = min(int(kw.get("max_degree") or 2), 2)
+        # A short piece with few samples gets at most a third as many terms as points.
         fr = fit_p(S, P, blo, bhi, max_terms=(DEFAULT_MAX_TERMS if first
-                                              else SEGMENT_MAX_TERMS),
+                                              else max(2, min(SEGMENT_MAX_TERMS,
+                                                              S.shape[0] // 3))),
                    rng=np.random.default_rng(rng.integers(2**32)),
                    angle_stretches=((1.0,) if not first else FIT_STRETCHES),
                    refine=first and FIT_REFINE, **kw)
@@ -502,17 +505,30 @@ def _fit_segments(task: Task, s: FloatArray, ref: reference.PathReference, samp_
     if not split:
         return pieces
     while True:
-        bad = [k for k, pc in enumerate(pieces) if not pc.ok and pc.b - pc.a >= 2 * MIN_SEGMENT]
+        bad = [k for k, pc in enumerate(pieces)
+               if not pc.ok and pc.splittable and pc.b - pc.a >= 2 * MIN_SEGMENT]
         if not bad or len(pieces) + len(bad) > MAX_SEGMENTS:
             break
         new: list[_Piece] = []
         for k, pc in enumerate(pieces):
             if k in bad:
                 m = (pc.a + pc.b) // 2
-                new += [fit_range(pc.a, m, False), fit_range(m, pc.b, False)]
+                try:
+                    new += [fit_range(pc.a, m, False), fit_range(m, pc.b, False)]
+                except ValueError:  # too little data for a fit: keep the piece unsplit
+                    pc.splittable = False
+                    new.append(pc)
             else:
                 new.append(pc)
         pieces = new
+    # A piece that still fails and cannot be split is fitted to the reference's points alone
+    # (samples off the path can pull a short piece's p(s) away from the reference there).
+    for k, pc in enumerate(pieces):
+        if not pc.ok and pc.b - pc.a + 1 >= 10:
+            alt = fit_range(pc.a, pc.b, k == 0 and len(pieces) == 1, ref_only=True)
+            if alt.ok or alt.ratio_min > pc.ratio_min:
+                alt.splittable = False
+                pieces[k] = alt
     return pieces
 
 

@@ -281,8 +281,8 @@ def track_phi(task: Task, s: FloatArray, phi_start: FloatArray, cfx: int,
 #: Grid of the path reference: 180 nodes, 2 deg.
 PATH_GRID = 180
 #: Nodes closer than this (rad) to an axis range end are excluded from the reference; the
-#: generated program is verified against the same margin.
-HARD_MARGIN = math.radians(1.0)
+#: generated program is verified against VERIFY_MARGIN (0.5 deg), which leaves the fit 2 deg.
+HARD_MARGIN = math.radians(2.5)
 #: TCP speed (m/s) the transitions are checked at when the path gives no times: RobotWare's
 #: v500, the default of ``rapidgen generate``.
 DEFAULT_PROGRAM_SPEED = 0.5
@@ -388,6 +388,17 @@ def _wrap_diff(d: NDArray[Any]) -> NDArray[Any]:
     """A difference of two angles in (-pi, pi] moved into [-pi, pi] (two shifts, no remainder)."""
     d = d - np.where(d > np.pi, 2 * np.pi, 0.0).astype(d.dtype)
     return d + np.where(d < -np.pi, 2 * np.pi, 0.0).astype(d.dtype)
+
+
+def _joint_diff(d: NDArray[Any]) -> NDArray[Any]:
+    """Joint differences [..., 6] between IK solutions (each in (-180, 180] deg) as the arm
+    moves: axis 6 (+-400 deg) by the shorter way round, the others as they are. Axis 1's range
+    is exactly one turn (179 to -179 deg is a 358 deg move, not 2); axis 4's (+-200 deg) leaves
+    20 deg past +-180, which a route that crossed it repeatedly could exceed unseen (the route
+    carries no turn count), so the reference keeps axis 4 within (-180, 180]: conservative."""
+    out = d.copy()
+    out[..., 5] = _wrap_diff(d[..., 5])
+    return out
 
 
 def _wrap_pi(a: FloatArray) -> FloatArray:
@@ -512,7 +523,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             qb = np.stack([nodes.joints(e + 1)[alive] for e in range(lo, hi)]).astype(
                 np.float32)                                            # [m, b, G, 6]
             grid = np.abs(_wrap_diff(np.roll(qa, -1, axis=2) - qa))  # one grid step's motion
-            dq = np.abs(_wrap_diff(qb[:, :, :, None, :] - qa[:, :, src, :]))  # [m, b, G, K, 6]
+            dq = np.abs(_joint_diff(qb[:, :, :, None, :] - qa[:, :, src, :]))  # [m, b, G, K, 6]
             slack = SLACK * np.fmax(grid, np.roll(grid, 1, axis=2))[:, :, src, :]
             d = dt[lo:hi].astype(np.float32)[:, None, None, None]
             if limited:

@@ -76,12 +76,13 @@ def nearest_configurations(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray,
     k_prev = -1
     for i in range(n):  # sequential by nature: each choice depends on the previous one
         ok = valid[i].copy()
-        if follow is not None and (policy == "skip" or i == 0):
+        # A given branch holds at every target: near a wrist singularity the nearest solution
+        # can be the wrist-flipped one, which a linear move could not reach.
+        if follow is not None:
             ok &= conf_all[i, :, 3] == follow
         if not np.any(ok):
             if policy == "refuse":
-                extra = f" in the model's branch cfx = {branch}" if i == 0 and branch is not None \
-                    else ""
+                extra = f" in the model's branch cfx = {branch}" if branch is not None else ""
                 raise UserError(f"path target {i + 1}: with the fitted phi no configuration"
                                 f"{extra} is within the {robot.name}'s axis ranges")
             conf[i] = [0, 0, 0, follow if follow is not None else 0]
