@@ -18,7 +18,7 @@ from rapidgen.robot.rotations import matrix_from_zyz, quaternion_from_matrix
 from rapidgen.robot.spec import load_robot
 from rapidgen.robot.tooldata import default_tool
 
-#: The default gun with its TCP frame flange-aligned (the default tool turned back by 180 deg
+#: The default gun with its TCP frame flange-aligned (the default tool turned back by 105 deg
 #: about the spray axis): phi = 0 leaves axis 5's range on part of the car door with it.
 FLANGE_ALIGNED = "[TRUE,[[173.205,0,200],[0.866025,0,0.5,0]],[1.5,[60,0,80],[1,0,0,0],0,0,0]]"
 

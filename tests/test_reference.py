@@ -73,8 +73,13 @@ def test_the_chosen_family_beats_every_other_clean_family_at_the_first_point(
 
 
 def test_two_mirror_maxima_at_the_door_centre() -> None:
-    """DESIGN.md, Hazards: at y = 0, psi = 0 the two maxima of U(phi) are mirror images."""
-    task, s = _door()
+    """DESIGN.md, Hazards: at y = 0, psi = 0 the two maxima of U(phi) are mirror images (about
+    phi = 0 for the flange-aligned TCP frame; the default frame is that one turned)."""
+    from rapidgen.robot.tooldata import parse_tooldata
+
+    task = Task(ROBOT, parse_tooldata("[TRUE,[[173.205,0,200],[0.866025,0,0.5,0]],"
+                                      "[1.5,[60,0,80],[1,0,0,0],0,0,0]]").tframe)
+    s, _ = task.task_of_pose(car_door_path().matrices())
     centre = s[np.argmin(np.abs(s[:, 1]) + np.abs(s[:, 3]) + np.abs(s[:, 2] - 0.65))]
     assert abs(centre[1]) < 1e-9 and abs(centre[3]) < 1e-9
     phis, W, _ = ref.grid_criterion(task, centre[None], 0, 720)
@@ -86,7 +91,7 @@ def test_two_mirror_maxima_at_the_door_centre() -> None:
 
 def test_phi_zero_reaches_the_door_with_the_default_tool_and_not_with_the_flange_aligned_one(
         ) -> None:
-    """The default tool's frame is turned 180 deg about the spray axis (rapidgen.robot.tooldata)
+    """The default tool's frame is turned -105 deg about the spray axis (rapidgen.robot.tooldata)
     so that phi = 0 reaches every target of the door on some branch; with the flange-aligned
     frame it is infeasible on part of the door on every branch."""
     from rapidgen.robot.tooldata import parse_tooldata

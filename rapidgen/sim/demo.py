@@ -60,7 +60,7 @@ def path_module_text() -> str:
         "covered left to right in 6 s. TCP on the surface, spray axis along the normal,",
         "phi = 0 (ZYZ) about the spray axis: the orientation an offline planner exports.",
         "Units: mm, orient [q1,q2,q3,q4] scalar first. With the default tool phi = 0 reaches",
-        "every target, near a wrist singularity at the second turn: RedTarget does better.",
+        "every target; RedTarget's phi keeps the arm better conditioned.",
     ]
     return render_path_module(
         car_door_path(), load_robot(), default_tool(), PATH_MODULE, header=header,
