@@ -15,6 +15,7 @@ import sys
 
 from rapidinterp.checker import check_sources
 
+from rapidgen.errors import SourcePos, UserError
 from rapidgen.fileio import read_text_file
 
 
@@ -32,6 +33,10 @@ def _read(path: str) -> str:
 def run(args: argparse.Namespace) -> int:
     """Check; return 0 when clean, 1 when a problem was reported."""
     sources = {f: _read(f) for f in args.files}
+    for f, text in sources.items():
+        if not text.strip():
+            raise UserError("the RAPID module is empty: no MODULE ... ENDMODULE",
+                            SourcePos(f, 1, 1, ""))
     errors = check_sources(sources, syntax_only=args.syntax)
     for exc in errors:
         sys.stderr.write(exc.format() + "\n")

@@ -10,7 +10,7 @@ import argparse
 import math
 import sys
 
-from rapidgen.errors import UserError
+from rapidgen.errors import SourcePos, UserError
 from rapidgen.fileio import check_output_file, same_file
 from rapidgen.fit.fitting import DEFAULT_MAX_TERMS, DEFAULT_TARGET_RMS_DEG
 from rapidgen.fit.modelfile import save_model
@@ -129,10 +129,16 @@ def run(args: argparse.Namespace) -> int:
     for w in scale_warnings(path):
         sys.stderr.write(f"rapidgen fit: warning: {w}\n")
     progress = None if not args.quiet else False
-    out = fit_model(path, tool, robot, robot_file=str(args.robot), samples=args.samples,
-                    seed=args.seed, terms=args.terms, rms_deg=args.rms, steps=args.steps,
-                    limit_margin=math.radians(args.limit_margin), progress=progress,
-                    weighting=args.weight)
+    try:
+        out = fit_model(path, tool, robot, robot_file=str(args.robot), samples=args.samples,
+                        seed=args.seed, terms=args.terms, rms_deg=args.rms, steps=args.steps,
+                        limit_margin=math.radians(args.limit_margin), progress=progress,
+                        weighting=args.weight)
+    except UserError as exc:
+        # A problem of the path as a whole: name the path file.
+        if exc.pos.file is None and args.path is not None:
+            raise UserError(exc.message, SourcePos(args.path)) from None
+        raise
     problems = unusable_reasons(out, path, robot)
     if problems and not args.force:
         for w in out.model.errors["warnings"]:

@@ -86,6 +86,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
+        # An empty -o or --log would otherwise be the current directory: refuse it.
+        for opt in ("output", "log"):
+            if getattr(args, opt, None) == "":
+                raise UserError(f"--{opt} is empty: give a file or directory name")
         with warnings.catch_warnings():
             # A numpy overflow on a absurd input is a UserError further up (the readers check
             # magnitudes); what is left must not reach the user as a Python warning.

@@ -31,7 +31,10 @@ def read_joint_log(file: Path) -> dict[str, FloatArray]:
     from rapidgen.fileio import read_text_file
 
     text = read_text_file(file, "joint log")
-    rows = list(csv.reader(text.splitlines()))
+    try:
+        rows = list(csv.reader(text.splitlines()))
+    except csv.Error as exc:
+        raise UserError(f"the joint log is not a CSV file: {exc}", SourcePos(str(file))) from None
     if not rows:
         raise UserError("empty joint log", SourcePos(str(file), 1, 1, ""))
     head = [h.strip() for h in rows[0]]
@@ -130,7 +133,13 @@ def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms:
         if paint_from or paint_to or gun:
             raise UserError("--paint-from, --paint-to and --gun select moves of --path PROGRAM")
         path = car_door_path()
-    sim = sim_mod.simulate(model, robot, path, dt=dt_ms / 1000.0, speed=speed_mm_s / 1000.0)
+    try:
+        sim = sim_mod.simulate(model, robot, path, dt=dt_ms / 1000.0,
+                               speed=speed_mm_s / 1000.0)
+    except UserError as exc:
+        if exc.pos.file is None and path_file:
+            raise UserError(exc.message, SourcePos(path_file)) from None
+        raise
     executed = None
     program_files: list[str] = []
     files = sim_mod.simulation_files(sim)
