@@ -190,7 +190,7 @@ def test_a_literal_painted_at_two_different_poses_is_refused() -> None:
     text = SIDE.read_text().replace(
         "MoveL pRow1_16,vPaint,z5,tMyGun\\WObj:=wobjPanel;",
         "MoveL pRow1_16,vPaint,z5,tMyGun\\WObj:=wobjPanel;\n"
-        "        MoveL Offs(pRow1_01,0,-300,-150),vPaint,z5,tMyGun\\WObj:=wobjPanel;")
+        "        MoveL Offs(pRow1_01,0,-30,0),vPaint,z5,tMyGun\\WObj:=wobjPanel;")
     prog = read_program({"S.mod": text})
     moves = [m for m in prog.moves if m.owner is not None]
     tool = program_tool(prog, moves)

@@ -6,7 +6,7 @@
 writes ``DIR/Redundancy.mod`` (the fitted p(s), the ZYZ routines and ``RedTarget``) and, with a
 path, the painting program ``DIR/<NAME>.mod`` (plus ``<NAME>_1.mod``, ... for a path longer
 than ``--max-targets`` targets). Every file is named after the module it holds. All files are
-written atomically together: on any error nothing is written. See :mod:`rapidgen.codegen` for
+written atomically together: on any error nothing is written. See :mod:`rapidgen.rapid.codegen` for
 what the modules contain and why.
 """
 
@@ -38,8 +38,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     src.add_argument("--car-door", action="store_true",
                      help="write the painting program for the built-in car-door S path")
     parser.add_argument("--baked", action="store_true",
-                        help="compute every target's orientation offline: the program calls "
-                             "no function per target")
+                        help="compute every target's orientation offline: the path-level "
+                             "reference (the best smooth phi for this path, what the fit "
+                             "approximates); the program calls no function per target")
     parser.add_argument("--speed", default=None, metavar="SPEEDDATA",
                         help="speed of the painting moves: a predefined speeddata, a TCP "
                              "speed in mm/s such as 257, a literal [200,500,5000,1000] or the "
