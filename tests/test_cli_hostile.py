@@ -195,8 +195,11 @@ def _cases() -> list[tuple[str, list[str], str]]:
                                    "{fresh_file}"], "never moves to")
     add("fit-paint-from-csv", [*fit, "--path", SIDE_CSV, "--paint-from", "a", "-o",
                                "{fresh_file}"], "CSV path")
-    add("fit-gun-without-io", [*fit, "--path", SIDE_MOD, "--gun", "doSpray", "-o",
-                               "{fresh_file}"], "simulated I/O")
+    add("fit-gun-not-an-output", [*fit, "--path", SIDE_MOD, "--gun", "doNothing", "-o",
+                                  "{fresh_file}"], "no output signal of that name")
+    add("fit-gun-and-paint-from", [*fit, "--path", SIDE_MOD, "--gun", "doSpray",
+                                   "--paint-from", "pRow1_01", "-o", "{fresh_file}"],
+        "not both")
     add("fit-tool-contradicts-module", [*fit, "--path", SIDE_MOD, "--tool",
                                         "[TRUE,[[173.205,0,200],[0.866025,0,0.5,0]],"
                                         "[1,[0,0,100],[1,0,0,0],0,0,0]]", "-o",
@@ -205,8 +208,8 @@ def _cases() -> list[tuple[str, list[str], str]]:
         "--tool is empty")
     add("fit-tool-garbage", [*fit, "--path", SIDE_CSV, "--tool", "[TRUE,[[1,2]]]", "-o",
                              "{fresh_file}"])
-    add("optimize-gun", ["optimize", SIDE_MOD, "--gun", "doSpray", "-o", "{fresh}"],
-        "simulated I/O")
+    add("optimize-gun-not-an-output", ["optimize", SIDE_MOD, "--gun", "doNothing", "-o",
+                                       "{fresh}"], "no output signal of that name")
     add("optimize-paint-to-unknown", ["optimize", SIDE_MOD, "--paint-to", "nope", "-o",
                                       "{fresh}"], "never moves to")
     add("optimize-into-input-dir", ["optimize", "{side_copy}", "-o", "{root}",

@@ -147,19 +147,39 @@ def test_online_variant_wraps_painting_targets_and_runs(tmp_path: Path) -> None:
     assert res.how == "end"
 
 
-def test_program_with_outputs_needs_a_named_stretch(tmp_path: Path,
-                                                    capsys: pytest.CaptureFixture[str]) -> None:
-    text = SIDE.read_text().replace("        WaitTime 0.2;\n",
-                                    "        WaitTime 0.2;\n        SetDO doSpray, 1;\n")
+def test_gun_signal_chooses_the_painting_moves(tmp_path: Path) -> None:
+    """SidePanel.mod opens doSpray after reaching pRow1_01 and closes it after pRow3_16: the
+    moves made with it on (pRow1_02 .. pRow3_16) paint, read from a run of the program."""
+    from rapidgen.paths.rapidmodule import read_program
+    from rapidgen.sim.painting import painting_moves
+
+    prog = read_program({str(SIDE): SIDE.read_text()})
+    for gun in (None, "doSpray"):
+        sel = painting_moves(prog, gun=gun)
+        labels = [prog.moves[i].label for i in sel.painting]
+        assert labels[0] == "pRow1_02" and labels[-1] == "pRow3_16" and len(labels) == 47
+        assert "doSpray on" in sel.how
+    rc, out = _optimize(tmp_path, SIDE)
+    assert rc == 0
+    orig, new = SIDE.read_text(), (out / "SidePanel.mod").read_text()
+    lines = orig.splitlines()
+    changed = _changed_lines(orig, new)
+    assert changed and all(lines[i - 1].lstrip().startswith("CONST robtarget pRow")
+                           for i in changed)
+    assert not any("pRow1_01:=" in lines[i - 1] for i in changed)  # reached with the gun off
+
+
+def test_gun_that_is_never_on_during_a_move_is_refused(tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]
+                                                      ) -> None:
+    text = SIDE.read_text().replace("        SetDO doSpray,1;\n", "")
     src = tmp_path / "Gun.mod"
-    src.write_text(text)
+    src.write_text(text.replace("        SetDO doSpray,0;\n",
+                                "        SetDO doSpray,0;\n        SetDO doSpray,1;\n"
+                                "        SetDO doSpray,0;\n"))
     rc, out = _optimize(tmp_path, src)
-    err = capsys.readouterr().err
-    assert rc == 1 and "simulated I/O" in err and "--paint-from" in err
-    assert f"{src}:70:9:" in err and "SetDO doSpray" in err  # points at it
+    assert rc == 1 and "never on during a move" in capsys.readouterr().err
     assert not out.exists()
-    rc, _ = _optimize(tmp_path, src, "--gun", "doSpray")
-    assert rc == 1 and "simulated I/O" in capsys.readouterr().err
 
 
 def test_output_never_overwrites_the_input(tmp_path: Path,

@@ -1,7 +1,7 @@
 MODULE SidePanel
     !***********************************************************
     ! Side panel, three rows, taught in RobotStudio.
-    ! Gun tMyGun: 45 deg head, 212 mm standoff.
+    ! Gun tMyGun: 45 deg head, 212 mm standoff; doSpray opens it.
     ! Targets are in wobjPanel (x along the rows, y up the panel,
     ! z out of the panel towards the robot).
     !***********************************************************
@@ -67,9 +67,11 @@ MODULE SidePanel
         MoveJ Offs(pRow1_01,0,0,100),v1000,z20,tMyGun\WObj:=wobjPanel;
         MoveL pRow1_01,v500,fine,tMyGun\WObj:=wobjPanel;
         WaitTime 0.2;
+        SetDO doSpray,1;
         PaintRow1;
         PaintRow2;
         PaintRow3;
+        SetDO doSpray,0;
         ! Retract and home.
         MoveL Offs(pRow3_16,0,0,100),v500,z20,tMyGun\WObj:=wobjPanel;
         MoveAbsJ jHome,v1000,fine,tMyGun;

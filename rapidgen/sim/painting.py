@@ -4,10 +4,12 @@
 
 - ``--paint-from``/``--paint-to`` (labels or target names): read from the program as written
   (:func:`rapidgen.paths.painting.select_by_names`); needs no I/O.
-- the gun signal (``--gun doSpray``, or any output the program switches): needs the program
-  run on the controller model with simulated I/O. This build's interpreter has no I/O yet, so
-  it is refused with a clear message; a static guess at what the program switches when would
-  silently differ from what it does (conditions, loops, triggers firing mid-move).
+- the gun signal (``--gun doSpray``, else the first output a trigger sets, else the first
+  digital output the program changes): the program is run on the IRB 140 controller model with
+  simulated I/O (:mod:`rapidgen.sim.io`), and a move paints when the gun was on for more than
+  one interpolation period (4 ms) of it. Never a static guess at what the program switches
+  when: that would silently differ from what it does (conditions, loops, triggers firing
+  mid-move, ``SetDO`` in a zone).
 - neither, in a program that switches no output: every robtarget move paints, said so.
 
 :func:`program_tool` gives the tooldata the painting moves use (one tool, declared in the
@@ -33,15 +35,9 @@ SAME_TOOL_MM = 1.0
 SAME_TOOL_DEG = 0.5
 
 
-def interpreter_has_io() -> bool:
-    """Whether the interpreter simulates outputs (SetDO and friends)."""
-    from rapidinterp.builtins import BUILTINS
-
-    return "SETDO" in BUILTINS
-
-
 def painting_moves(program: Program, paint_from: list[str] | None = None,
-                   paint_to: list[str] | None = None, gun: str | None = None) -> PaintSelection:
+                   paint_to: list[str] | None = None, gun: str | None = None,
+                   entry: str = "main") -> PaintSelection:
     """The painting moves of ``program`` (module docstring); raises UserError when they
     cannot be known."""
     if gun is not None and (paint_from or paint_to):
@@ -50,15 +46,41 @@ def painting_moves(program: Program, paint_from: list[str] | None = None,
         return select_by_names(program, paint_from, paint_to)
     io = io_statements(program)
     if gun is not None or io:
-        where = (f" (the program switches outputs: {io[0][0]} at {io[0][1].prefix()})"
-                 if io else "")
-        raise UserError(
-            "which moves paint follows from the gun signal, and reading it needs the program "
-            "run with simulated I/O, which this rapidgen's interpreter does not have yet"
-            f"{where}; name the painted stretch instead with --paint-from FIRST "
-            "--paint-to LAST (robtarget names or labels)",
-            io[0][1] if io and gun is None else None)
+        return select_by_gun(program, gun, entry)
     return select_all(program)
+
+
+def select_by_gun(program: Program, gun: str | None, entry: str = "main") -> PaintSelection:
+    """The moves made with the gun on, from a run of the program with simulated I/O."""
+    from rapidinterp.errors import RapidError
+
+    from rapidgen.sim.io import gun_signal, on_intervals, painted_motions, run_sources_io
+
+    try:
+        run = run_sources_io(program.sources, entry, log=False)
+        name = gun_signal(run.world, gun)
+    except RapidError as exc:
+        raise UserError("which moves paint follows from the gun signal, read by running the "
+                        f"program, and the run failed: {exc.format()}; fix the program or name "
+                        "the painted stretch with --paint-from/--paint-to") from None
+    if name is None:
+        raise UserError("the program switches no digital output when it runs, so there is no "
+                        "gun signal: give --paint-from/--paint-to, or --gun SIGNAL")
+    spans = on_intervals(run.world, name, run.controller.now)
+    period = run.controller.period
+    painted_at: set[tuple[str, int, int]] = set()
+    for pm in painted_motions(run.controller, spans):
+        if pm.painted_s > period:
+            p = pm.motion.pos
+            painted_at.add((str(p.file), p.line, p.column))
+    chosen = [i for i, m in enumerate(program.moves) if m.owner is not None
+              and (str(m.stmt.pos.file), m.stmt.pos.line, m.stmt.pos.column) in painted_at]
+    if not chosen:
+        raise UserError(f"the gun signal {name} was never on during a move: no painting moves "
+                        "(give --paint-from/--paint-to, or the right --gun)")
+    how = (f"the moves made with {name} on ({len(spans)} stroke(s) in a run of the program "
+           "on the controller model" + (", --gun)" if gun else ", the gun signal found in it)"))
+    return PaintSelection(chosen, how)
 
 
 def program_tool(program: Program, moves: list[Move]) -> tuple[str, ToolData] | None:
