@@ -120,7 +120,8 @@ def test_taco_module_round_trip_keeps_bytes_crlf_and_air_moves(taco: Path) -> No
     lines = orig.splitlines()
     # 13 targets per stroke, two strokes; the approach, transfer and retract moves keep theirs.
     assert len(changed) == 26
-    assert all(",v300,z5,tGun" in lines[i - 1] for i in changed)
+    assert all(",v300," in lines[i - 1] and "tGun\\WObj:=wPanel;" in lines[i - 1]
+               for i in changed)
     assert _without_orient_conf(orig) == _without_orient_conf(new)
     diff = [d for d in difflib.unified_diff(lines, new.splitlines(), lineterm="", n=0)
             if d.startswith(("+", "-")) and not d.startswith(("+++", "---"))]
@@ -167,6 +168,20 @@ def test_gun_signal_chooses_the_painting_moves(tmp_path: Path) -> None:
     assert changed and all(lines[i - 1].lstrip().startswith("CONST robtarget pRow")
                            for i in changed)
     assert not any("pRow1_01:=" in lines[i - 1] for i in changed)  # reached with the gun off
+
+
+def test_taco_module_painting_from_its_triggers(tmp_path: Path) -> None:
+    """TacoPanel.mod switches doPaint with TriggIO/TriggL: on from the stroke's first target,
+    off at its last; the first target of each stroke is reached with the gun off."""
+    rc, out = _optimize(tmp_path, TACO)
+    assert rc == 0
+    orig, new = TACO.read_text(), (out / "TacoPanel.mod").read_text()
+    changed = _changed_lines(orig, new)
+    assert len(changed) == 24
+    lines = orig.splitlines()
+    firsts = [i + 2 for i, ln in enumerate(lines) if ln.strip() in ("stroke_1:", "stroke_2:")]
+    assert not set(firsts) & set(changed)
+    assert _without_orient_conf(orig) == _without_orient_conf(new)
 
 
 def test_gun_that_is_never_on_during_a_move_is_refused(tmp_path: Path,

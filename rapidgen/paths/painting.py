@@ -10,7 +10,7 @@ makes every target from A to B inclusive, in the order the program moves, a pain
 a label as ``--paint-from`` starts painting at the first move after it, a label as
 ``--paint-to`` ends it at the last move before it. Names compare case-insensitively, as in
 RAPID. Without ``--paint-to`` painting runs to the last move; without ``--paint-from`` from the
-first. The gun signal (``--gun``) needs the program run with simulated I/O: see
+first. The gun signal (``--gun``) is read from a run of the program with simulated I/O: see
 :mod:`rapidgen.sim.painting`.
 """
 
