@@ -266,6 +266,7 @@ def test_hostile_input_gives_one_clear_error(cid: str, argv: list[str], words: s
     assert rc != 0, f"{cid}: exit 0"
     assert "error" in err, err
     assert "internal error" not in err and "Traceback" not in err, err
+    assert "step_budget" not in err and "Warning" not in err, err
     assert len(err) < 5000, f"{cid}: a message of {len(err)} characters"
     if words:
         assert words in err, err

@@ -1,0 +1,162 @@
+"""Issue 13, part 2, the cases that must succeed or warn rather than fail: BOMs, European CSVs,
+the module's own tool, an unusable model's exit code, metres."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rapidgen.cli.main import main
+from rapidgen.paths.load import load_path
+from rapidgen.paths.scale import scale_warnings
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "own_path"
+SIDE_CSV = EXAMPLES / "side_panel.csv"
+
+
+def test_semicolon_and_tab_csv_read_like_the_comma_file(tmp_path: Path) -> None:
+    ref = load_path(SIDE_CSV)
+    text = SIDE_CSV.read_text()
+    semi = tmp_path / "semi.csv"
+    semi.write_text("\n".join(";".join(f.replace(".", ",") for f in ln.split(","))
+                              for ln in text.splitlines()) + "\n")
+    tab = tmp_path / "tab.csv"
+    tab.write_text(text.replace(",", "\t"))
+    for f in (semi, tab):
+        p = load_path(f)
+        np.testing.assert_allclose(p.p, ref.p)
+        np.testing.assert_allclose(p.q, ref.q)
+
+
+def test_bom_in_module_tooldata_and_csv_is_accepted(tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    mod = tmp_path / "Bom.mod"
+    mod.write_bytes(b"\xef\xbb\xbfMODULE Bom\n  PROC main()\n    TPWrite \"ok\";\n  ENDPROC\n"
+                    b"ENDMODULE\n")
+    assert main(["check", str(mod)]) == 0
+    assert main(["run", str(mod)]) == 0
+    assert capsys.readouterr().out == "ok\n"
+    tool = tmp_path / "gun.tooldata"
+    tool.write_bytes(b"\xef\xbb\xbf" + (EXAMPLES / "my_gun.tooldata").read_bytes())
+    from rapidgen.robot.tooldata import read_tool_argument
+
+    np.testing.assert_allclose(read_tool_argument(str(tool)).tframe[:3, 3], [0.15, 0, 0.25])
+    csv = tmp_path / "bom.csv"
+    csv.write_bytes(b"\xef\xbb\xbf" + SIDE_CSV.read_bytes())
+    assert len(load_path(csv)) == 48
+
+
+def test_metres_are_warned_about() -> None:
+    p = load_path(SIDE_CSV)
+    assert scale_warnings(p) == []
+    p_m = copy.copy(p)
+    p_m.p = p.p / 1000.0
+    words = " ".join(scale_warnings(p_m))
+    assert "were they given in metres" in words and "inside the robot" in words
+
+
+def test_fit_refuses_a_tool_that_contradicts_the_module(tmp_path: Path,
+                                                       capsys: pytest.CaptureFixture[str]
+                                                       ) -> None:
+    out = tmp_path / "m.json"
+    rc = main(["fit", "--path", str(EXAMPLES / "SidePanel.mod"), "--tool",
+               "[TRUE,[[173.205,0,200],[0.866025,0,0.5,0]],[1,[0,0,100],[1,0,0,0],0,0,0]]",
+               "--samples", "50", "-o", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 1 and "tMyGun" in err and "--force-tool" in err and not out.exists()
+
+
+def test_fit_uses_the_module_tool_and_says_so(tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    from rapidgen.fit.modelfile import load_model
+    from rapidgen.robot.tooldata import parse_tooldata
+
+    out = tmp_path / "m.json"
+    rc = main(["fit", "--path", str(EXAMPLES / "SidePanel.mod"), "--samples", "300",
+               "--force", "-o", str(out)])
+    printed = capsys.readouterr().out
+    assert rc == 0
+    assert "tool: tMyGun, the tool the program's painting moves use" in printed
+    assert "doSpray on" in printed
+    tool = parse_tooldata(load_model(out).tooldata)
+    np.testing.assert_allclose(tool.tframe[:3, 3], [0.15, 0, 0.25])
+
+
+def test_unusable_model_exits_non_zero_and_writes_nothing(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    import rapidgen.cli.fit as cli_fit
+
+    monkeypatch.setattr(cli_fit, "unusable_reasons",
+                        lambda out, path, robot: ["its held-out RMS error is 48.0 deg"])
+    out = tmp_path / "m.json"
+    args = ["fit", "--path", str(SIDE_CSV), "--tool", str(EXAMPLES / "my_gun.tooldata"),
+            "--samples", "100", "-q", "-o", str(out)]
+    assert main(args) == 1
+    err = capsys.readouterr().err
+    assert "not usable: its held-out RMS error is 48.0 deg" in err and "--force" in err
+    assert not out.exists()
+    assert main([*args, "--force"]) == 0
+    assert out.exists() and "kept with --force" in capsys.readouterr().err
+
+
+def test_unusable_rules_on_a_real_fit() -> None:
+    from rapidgen.fit.pathfit import fit_model
+    from rapidgen.rapid.usable import unusable_reasons
+    from rapidgen.robot.spec import load_robot
+    from rapidgen.robot.tooldata import read_tool_argument
+
+    path = load_path(SIDE_CSV)
+    robot = load_robot()
+    out = fit_model(path, read_tool_argument(str(EXAMPLES / "my_gun.tooldata")), robot,
+                    samples=400, seed=3, progress=False)
+    base = [r for r in unusable_reasons(out, path, robot) if "RMS" not in r]
+    assert base == []
+    bad = copy.deepcopy(out)
+    bad.model.errors["rms_deg"] = 48.0
+    bad.model.errors["path"]["w_ratio_mean"] = 0.5
+    words = " ".join(unusable_reasons(bad, path, robot))
+    assert "48.0 deg" in words and "only 50%" in words
+    # A path the model's domain does not cover: generate would refuse it.
+    far = copy.copy(path)
+    far.p = path.p + np.array([0.0, 0.0, 0.2])
+    assert any("generate' would refuse" in r for r in unusable_reasons(out, far, robot))
+
+
+def test_ctrl_c_during_demo_leaves_no_directory(tmp_path: Path,
+                                                monkeypatch: pytest.MonkeyPatch,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    import rapidgen.sim.demo as demo
+
+    def interrupted(*a: object, **k: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(demo, "fit_model", interrupted)
+    out = tmp_path / "demo"
+    assert main(["demo", "-o", str(out), "-q"]) == 130
+    assert "interrupted" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_failing_simulate_leaves_no_directory(tmp_path: Path,
+                                              monkeypatch: pytest.MonkeyPatch,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    import rapidgen.sim.plots as plots
+    from rapidgen.errors import UserError
+
+    model = tmp_path / "m.json"
+    assert main(["fit", "--path", str(SIDE_CSV), "--tool", str(EXAMPLES / "my_gun.tooldata"),
+                 "--samples", "100", "--force", "-q", "-o", str(model)]) == 0
+
+    def fails(*a: object, **k: object) -> None:
+        raise UserError("plotting failed")
+
+    monkeypatch.setattr(plots, "plot_all", fails)
+    out = tmp_path / "sim"
+    assert main(["simulate", "--model", str(model), "--path", str(SIDE_CSV), "-o",
+                 str(out)]) == 1
+    assert "plotting failed" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.json"]
