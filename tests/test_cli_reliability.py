@@ -160,3 +160,59 @@ def test_failing_simulate_leaves_no_directory(tmp_path: Path,
                  str(out)]) == 1
     assert "plotting failed" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.json"]
+
+
+@pytest.fixture(scope="module")
+def side_model(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    m = tmp_path_factory.mktemp("side") / "side.json"
+    assert main(["fit", "--path", str(EXAMPLES / "SidePanel.mod"), "--samples", "600",
+                 "--force", "-q", "-o", str(m)]) == 0
+    return m
+
+
+def test_generate_keeps_the_module_tool_wobj_speed_and_zone(side_model: Path,
+                                                            tmp_path: Path) -> None:
+    from rapidgen.sim.runner import run_program
+
+    out = tmp_path / "rapid"
+    assert main(["generate", str(side_model), "--path", str(EXAMPLES / "SidePanel.mod"),
+                 "-o", str(out)]) == 0
+    text = (out / "SidePanel.mod").read_text()
+    assert "PERS tooldata tMyGun := [TRUE,[[150,0,250],[0.92388,0,0.382683,0]]," in text
+    assert 'PERS wobjdata wobjPanel := [FALSE,TRUE,"",[[600,300,600],' in text
+    assert "CONST speeddata vPaint := [200,500,5000,1000];" in text
+    assert "vPaint, z5, tMyGun \\WObj:=wobjPanel;" in text
+    assert "tSprayGun" not in text and "v500" not in text
+    assert run_program([out / "Redundancy.mod", out / "SidePanel.mod"]).how == "end"
+
+
+@pytest.mark.parametrize(("speed", "decl"), [
+    ("V500", None), ("[300,500,5000,1000]", "CONST speeddata vSidePanel := [300,500,5000,1000];"),
+    ("257", "CONST speeddata vSidePanel := [257,500,5000,1000];")])
+def test_generate_speeds(side_model: Path, tmp_path: Path, speed: str,
+                         decl: str | None) -> None:
+    out = tmp_path / "rapid"
+    assert main(["generate", str(side_model), "--path", str(EXAMPLES / "SidePanel.mod"),
+                 "--speed", speed, "--zone", "Z10", "-o", str(out)]) == 0
+    text = (out / "SidePanel.mod").read_text()
+    if decl is None:
+        assert ", v500, z10, tMyGun" in text
+    else:
+        assert decl in text and ", vSidePanel, z10, tMyGun" in text
+
+
+def test_regenerating_into_a_directory_removes_stale_split_modules(
+        side_model: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "rapid"
+    base = ["generate", str(side_model), "--path", str(EXAMPLES / "SidePanel.mod"), "-o",
+            str(out)]
+    assert main([*base, "--max-targets", "10"]) == 0
+    assert sorted(p.name for p in out.glob("SidePanel_*.mod")) == [
+        f"SidePanel_{k}.mod" for k in range(1, 6)]
+    (out / "SidePanel_9.mod").write_text("MODULE SidePanel_9\nENDMODULE\n")  # not ours: kept
+    capsys.readouterr()
+    assert main([*base, "--max-targets", "20"]) == 0
+    assert sorted(p.name for p in out.glob("SidePanel_*.mod")) == [
+        "SidePanel_1.mod", "SidePanel_2.mod", "SidePanel_3.mod", "SidePanel_9.mod"]
+    printed = capsys.readouterr().out
+    assert "removed" in printed and "SidePanel_4.mod" in printed and "SidePanel_5.mod" in printed
