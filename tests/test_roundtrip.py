@@ -253,3 +253,28 @@ def test_reader_takes_array_elements_and_refuses_undefined_procedures() -> None:
     np.testing.assert_allclose(prog.moves[0].T_base[:3, 3], [0.004, 0.005, 0.006])
     with pytest.raises(UserError, match="outside the array"):
         read_program({"m.mod": text.replace("pRow{2},v100", "pRow{3},v100")})
+
+
+def test_online_with_a_segmented_model_passes_each_targets_segment(taco: Path,
+                                                                   tmp_path: Path) -> None:
+    """A model of two segments (here the same p(s) twice, over the same domain): each wrapped
+    target names the segment the Python mirror chose, and the program runs with the
+    generated redundancy module."""
+    import dataclasses
+
+    from rapidgen.fit.modelfile import Segment, save_model
+    from rapidgen.sim.runner import run_program
+
+    model = load_model(taco / "model.json")
+    first = model.segments[0]
+    second = Segment(first.domain_min, first.domain_max, first.normalisation, first.terms,
+                     first.coefs.copy(), {})
+    seg_model = dataclasses.replace(model, extra_segments=[second])
+    mfile = tmp_path / "seg.json"
+    save_model(seg_model, mfile)
+    out = tmp_path / "out"
+    assert main(["optimize", str(TACO), "-o", str(out), "-q", "--online", "--model",
+                 str(mfile)]) == 0
+    new = (out / "TacoPanel.mod").read_text()
+    assert new.count("\\Seg:=") == 24
+    assert run_program([out / "TacoPanel.mod", out / "Redundancy.mod"]).how == "end"

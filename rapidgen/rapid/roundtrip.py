@@ -145,7 +145,8 @@ def rewrite_program(program: Program, painting: list[Move], model: Model, robot:
     cfx_raw = model.branch.get("cfx")
     cfx = int(cfx_raw) if isinstance(cfx_raw, int) else None
     try:
-        T_new, _ = codegen.rewrite_poses(model, T_base)
+        # phi = -p(s), each target with the model segment RedTarget would use.
+        T_new, seg, _ = codegen.program_poses(model, program.painting_path(moves), False, robot)
         q_new, conf = codegen.plan_configurations(robot, T_new, tool.tframe, cfx)
     except UserError as exc:
         raise _remap(exc, moves) from None
@@ -228,9 +229,11 @@ def rewrite_program(program: Program, painting: list[Move], model: Model, robot:
             edit(file, conf_node.pos, new_conf, f"confdata of {m.owner.name}")
 
     if online:
-        for m in moves:
+        for i, m in enumerate(moves):
             tool_name = m.tool or "tool0"
             wobj = f"\\WObj:={m.wobj}" if m.wobj else ""
+            if model.extra_segments:
+                wobj += f"\\Seg:={int(seg[i]) + 1}"
             file = str(m.arg.pos.file)
             text = program.sources[file]
             a, b = span_of(text, m.arg.pos)
