@@ -71,6 +71,9 @@ class World:
                  start: _dt.datetime = DEFAULT_START) -> None:
         self.controller = controller
         self.io = SignalTable(signals)
+        controller.signal_initial = {
+            s.name: s.initial for s in signals or ()
+            if s.initial != 0 and self.io.signals[s.name.upper()].is_output}
         self.ints = Interrupts()
         self.io.listener = self._changed
         self._inputs = inputs
@@ -154,10 +157,10 @@ class World:
             ints.due_timers(now)
 
     def next_event(self, names: set[str] | None = None) -> float | None:
-        """When something may next change (s): a scripted input (of ``names``, upper case,
-        when given) or a timer interrupt."""
+        """When something may next change (s): a scripted input or an output change scheduled
+        ahead (of ``names``, upper case, when given), or a timer interrupt."""
         now = self.controller.now
-        cands = [t for t in (self.io.next_input_time(now, names), self.ints.next_timer())
+        cands = [t for t in (self.io.next_change_time(now, names), self.ints.next_timer())
                  if t is not None and t > now]
         return min(cands, default=None)
 
@@ -194,7 +197,10 @@ class World:
             if ok:
                 return True
             polled = self.time_reads != reads0
-            nxt = self.next_event({n.upper() for n in names} if not polled and names else None)
+            # Only the signals it reads can make it true, unless a TRAP (ordered by any
+            # signal) may change data it reads: then every change counts.
+            narrow = names and not polled and not self.ints.signal_subs
+            nxt = self.next_event({n.upper() for n in names} if narrow else None)
             if polled:
                 step = self.controller.now + poll
                 nxt = step if nxt is None else min(nxt, step)

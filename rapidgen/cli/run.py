@@ -23,7 +23,7 @@ from rapidinterp.evaluator import DEFAULT_STEP_BUDGET
 
 from rapidgen.errors import SourcePos, UserError
 from rapidgen.fileio import check_output_file, read_text_file, same_file
-from rapidgen.sim.controller import IRB140Controller
+from rapidgen.sim.controller import IRB140Controller, finish_run
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -54,7 +54,7 @@ def make_controller(args: argparse.Namespace) -> Controller:
     """The controller behind the motion instructions: the IRB 140 controller model
     (:class:`rapidgen.sim.controller.IRB140Controller`, 4 ms interpolation, start at the robot
     file's home), which keeps the joint log that ``--log`` writes."""
-    return IRB140Controller(log=args.log is not None)
+    return IRB140Controller()
 
 
 def _write_log(args: argparse.Namespace, controller: Controller) -> None:
@@ -62,6 +62,9 @@ def _write_log(args: argparse.Namespace, controller: Controller) -> None:
     controller's warnings (RobotWare-style events such as 50024) on stderr."""
     if not isinstance(controller, IRB140Controller):
         return
+    from rapidgen.sim.cycle import run_summary
+
+    sys.stderr.write(f"rapidgen run: {run_summary(controller)}\n")
     for pos, message in controller.warnings:
         sys.stderr.write(f"{pos}: warning: {message}\n")
     if args.log is not None:
@@ -95,6 +98,8 @@ def run(args: argparse.Namespace) -> int:
         prog = load_sources(sources, controller=controller, output=out,
                             step_budget=args.max_steps, io=io)
         result = prog.run(args.entry)
+        if isinstance(controller, IRB140Controller):
+            finish_run(controller)  # the motions queued behind the last zone point
     except RapidError as exc:
         sys.stdout.flush()
         # What the program wrote to the event log before the error comes first: RedTarget's

@@ -32,6 +32,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--speed", type=float, default=250.0, metavar="MM_S",
                         help="TCP speed in mm/s for a path without times (default 250)")
     add_painting_arguments(parser)
+    parser.add_argument("--fast", type=float, default=1000.0, metavar="MM_S",
+                        help="the faster of the two cycle runs per strategy, TCP mm/s (default "
+                             "1000; the other is the generated program's v500). --speed keeps "
+                             "its meaning: the TCP speed of a path without times")
+    parser.add_argument("--mesh", metavar="FILE.stl",
+                        help="surface for the paint film: a triangle mesh (STL, OBJ, PLY) in mm, "
+                             "base frame (default: the door's skin, or a surface through the "
+                             "path's targets)")
+    parser.add_argument("--spray", metavar="SPRAY.json",
+                        help="spray model file (default: the built-in, assumed gun)")
+    parser.add_argument("--no-cycle", action="store_true",
+                        help="skip the per-strategy cycle runs and the paint film")
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--log", metavar="JOINTS.csv",
                        help="an existing joint log of the program run ('rapidgen run --log') "
@@ -45,7 +57,9 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.output)
     report = run_simulation(args.model, args.path, out, args.dt, args.speed, args.log,
                             execute=not args.no_execute, paint_from=args.paint_from,
-                            paint_to=args.paint_to, gun=args.gun)
+                            paint_to=args.paint_to, gun=args.gun,
+                            fast_mm_s=None if args.no_cycle else args.fast,
+                            mesh_file=args.mesh, gun_file=args.spray)
     print(f"path: {report['painting']}")
     rows = report["rows"]
     assert isinstance(rows, list)
