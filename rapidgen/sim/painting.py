@@ -54,10 +54,11 @@ def select_by_gun(program: Program, gun: str | None, entry: str = "main") -> Pai
     """The moves made with the gun on, from a run of the program with simulated I/O."""
     from rapidinterp.errors import RapidError
 
-    from rapidgen.sim.io import gun_signal, on_intervals, painted_motions, run_sources_io
+    from rapidgen.sim.io import gun_signal, on_intervals, painted_motions
+    from rapidgen.sim.runner import run_program
 
     try:
-        run = run_sources_io(program.sources, entry, log=False)
+        run = run_program(program.sources, entry, log=False)
         name = gun_signal(run.world, gun)
     except RapidError as exc:
         raise UserError("which moves paint follows from the gun signal, read by running the "
