@@ -224,6 +224,38 @@ def _cases() -> list[tuple[str, list[str], str]]:
     add("generate-baked-without-path", ["generate", "{model}", "--baked", "-o", "{fresh}"])
     add("generate-path-and-car-door", ["generate", "{model}", "--path", SIDE_CSV,
                                        "--car-door", "-o", "{fresh}"])
+    for v in ("0", "46", "-0"):
+        add(f"fit-limit-margin-range-{v}", [*fit, "--limit-margin", v, "--path", SIDE_CSV,
+                                            "-o", "{fresh_file}"])
+    for cmd in ("fit", "optimize", "simulate", "generate"):
+        pre = {"fit": [*fit, "--path", SIDE_MOD, "-o", "{fresh_file}"],
+               "optimize": ["optimize", SIDE_MOD, "-o", "{fresh}"],
+               "simulate": ["simulate", "--model", "{model}", "--path", SIDE_MOD, "-o",
+                            "{fresh}"],
+               "generate": ["generate", "{model}", "--path", SIDE_MOD, "-o", "{fresh}"]}[cmd]
+        for extra, words in ((["--paint-from", ""], "never moves to"),
+                             (["--paint-to", "pNowhere"], "never moves to"),
+                             (["--paint-from", "pRow3_16", "--paint-to", "pRow3_16",
+                               "--gun", "doSpray"], "not both"),
+                             (["--gun", ""], "no output signal"),
+                             (["--gun", "tMyGun"], "no output signal")):
+            add(f"{cmd}-{'-'.join(e.strip('-') or 'empty' for e in extra)}", [*pre, *extra],
+                words)
+    for cmd in ("run", "check"):
+        for b in ("missing", "binary", "dir"):
+            add(f"{cmd}-second-file-{b}", [cmd, SIDE_MOD, f"{{{b}}}"])
+    add("optimize-entry-missing", ["optimize", SIDE_MOD, "--entry", "nothere", "-o",
+                                   "{fresh}"])
+    add("optimize-two-files-same-name", ["optimize", SIDE_MOD, "{side_copy}", "-o",
+                                         "{fresh}"], "share the file name")
+    add("optimize-model-other-tool", ["optimize", str(EXAMPLES / "TacoPanel.mod"), "--model",
+                                      "{model}", "--tool", "[TRUE,[[1,0,250],[1,0,0,0]],"
+                                      "[2,[40,0,90],[1,0,0,0],0,0,0]]", "-o", "{fresh}"])
+    add("demo-out-devnull-words", ["demo", "-o", "/dev/null", "-q"], "not a directory")
+    add("simulate-out-is-a-file", ["simulate", "--model", "{model}", "-o", "{one}"],
+        "not a directory")
+    add("generate-out-is-the-model", ["generate", "{model}", "-o", "{model}"],
+        "not a directory")
     add("unknown-command", ["paint"])
     add("unknown-option", ["fit", "--colour", "red"])
     return c

@@ -489,6 +489,10 @@ def read_program(sources: dict[str, str], entry: str = "main") -> Program:
     walker = _Walker(reader)
     if entry.upper() in reader.routines:
         walker.walk(reader.routines[entry.upper()].body, entry, (entry.upper(),))
+    elif entry.upper() != "MAIN":
+        # Only the default entry falls back to reading every routine (a module without main).
+        raise UserError(f"the entry routine '{entry}' is not defined in the module(s) given",
+                        SourcePos(next(iter(sources), "<module>")))
     else:
         for key, r in reader.routines.items():
             walker.walk(r.body, r.name, (key,))
