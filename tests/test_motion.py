@@ -196,3 +196,26 @@ def test_run_prints_a_summary_line(tmp_path: object, capsys: pytest.CaptureFixtu
     assert main(["run", str(mod)]) == 0
     err = capsys.readouterr().err
     assert "cycle time" in err and "3 motions" in err
+
+
+def test_zone_moves_in_a_program_form_one_chain() -> None:
+    """Ten collinear MoveL z10 run through the interpreter: one chain from rest to rest (the
+    interpreter's bookkeeping between instructions must not end it), so the time is the
+    trapezoid's over the whole line, not ten stops."""
+    from rapidgen.sim.runner import run_program
+
+    body = "".join(f"    MoveL Offs(p, 0, {20 * k}, 0), v200, z10, tool0;\n" for k in range(1, 10))
+    src = ("MODULE T\n  VAR robtarget p;\n  PROC main()\n"
+           "    MoveAbsJ [[-10,10,10,0,50,0],[9E9,9E9,9E9,9E9,9E9,9E9]], v1000, fine, tool0;\n"
+           "    p := CRobT(\\Tool:=tool0);\n" + body +
+           "    MoveL Offs(p, 0, 200, 0), v200, fine, tool0;\n  ENDPROC\nENDMODULE\n")
+    res = run_program({"t.mod": src})
+    ctl = res.controller
+    lines = [m for m in ctl.motions if m.kind == "MoveL"]
+    t_lines = sum(m.duration for m in lines)
+    closed = 0.2 / 0.2 + 0.2 / (0.98 * ROBOT.tcp_acc_max)
+    assert t_lines == pytest.approx(closed, abs=2 * PERIOD)
+    log = res.log
+    inner = log.t > lines[0].t_start + 0.05
+    inner &= log.t < lines[-1].t_start + lines[-1].duration - 0.05
+    assert log.tcp_speed[inner].min() > 0.99 * 200.0

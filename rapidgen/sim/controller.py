@@ -590,18 +590,16 @@ class IRB140Controller(Controller):
         return rec
 
     # ------------------------------------------------------------------------------ clock
-    @property
-    def now(self) -> float:
-        """The simulated clock (s). Reading it while motions are queued executes them first:
-        what reads the clock (``WaitTime``, ``ClkRead``, timers, a signal change) comes after
-        the queued motion, whose last zone point then acts as a stop point."""
-        if getattr(self, "_pending", None):
+    def signal_changed(self, name: str, value: float, t: float) -> None:
+        """An output changed at ``t`` (s, the interpreter's clock). While moves are queued that
+        clock stands at the end of the executed motion: the queued chain is executed first and
+        the change logged when it ends (its last zone point acts as a stop point)."""
+        if self._pending:
+            before = self.now
             self._flush()
-        return self._now
-
-    @now.setter
-    def now(self, value: float) -> None:
-        self._now = float(value)
+            if t <= before + 1e-12:
+                t = self.now
+        super().signal_changed(name, value, t)
 
     # ------------------------------------------------------------------------------ look-ahead
     def _queue(self, seg: motion.Segment, rec: MotionRecord, tool_idx: int, what: str,
@@ -741,6 +739,7 @@ class IRB140Controller(Controller):
                    time: float | None, triggers: tuple[Trigger, ...], pos: Pos) -> list[float]:
         """``TriggL/J/C``: the move, then each trigger's firing time at an interpolation step
         (s) from the steps this motion produced (:meth:`motion_profile`)."""
+        self._flush()  # the trigger's t0 is the end of what is queued before it
         self._profile = []
         try:
             return super().trigg_move(kind, to_point, speed, zone, tool, wobj,
@@ -918,6 +917,7 @@ class IRB140Controller(Controller):
             quat0=np.array(quat0), quat1=np.array(quat1), length=length, angle=angle,
             tau=t_prog, tool_inv=Tt_inv, branch=branch,
             t_min=float(np.max(np.sum(np.abs(np.diff(path, axis=0)), axis=0) / qd_max)),
+            v_ori=0.0 if time is not None else math.radians(speed.v_ori),
             zone=0.0 if zone.finep else float(zone.pzone_tcp) * _MM,
             zone_ori=0.0 if zone.finep else float(zone.pzone_ori) * _MM)
         if via is not None:

@@ -110,7 +110,7 @@ class Limits:
 
 @dataclass
 class Segment:
-    """One Cartesian motion of a chain (world frame, m, rad, s).
+    r"""One Cartesian motion of a chain (world frame, m, rad, s).
 
     ``kind`` ``"L"`` (line ``p0 -> p1``) or ``"C"`` (arc: ``centre``, unit axes ``eu`` towards
     ``p0`` and ``ev`` along the start direction, ``radius``, ``sweep``). ``quat0``, ``quat1``:
@@ -120,6 +120,8 @@ class Segment:
     pose = TCP pose @ tool_inv). ``branch``: the IK branch (index into
     :func:`rapidgen.robot.kinematics.ik`) the validated path followed. ``t_min`` (s): a lower
     bound of the time the axes need for it (the grid is made dense enough for that time).
+    ``v_ori`` (rad/s): the programmed reorientation speed (0 with ``\T``: then the segment's
+    own rate ``angle / tau`` bounds a blend's reorientation).
     """
 
     kind: str
@@ -140,6 +142,7 @@ class Segment:
     radius: float = 0.0
     sweep: float = 0.0
     t_min: float = 0.0
+    v_ori: float = 0.0
 
 
 class Chain:
@@ -195,7 +198,10 @@ class Chain:
         self.tob = self.T[1:-1] + fob * self.tau_seg[1:]
         # Programmed speeds (what tau = 1 means on each segment).
         self.v_tcp = L / self.tau_seg
-        self.v_ori = np.array([s.angle for s in segments]) / self.tau_seg
+        ang = np.array([s.angle for s in segments])
+        v_ori = np.maximum(ang / self.tau_seg, np.array([s.v_ori for s in segments]))
+        # A segment that does not reorient (float32 targets leave 1e-8 rad) sets no bound.
+        self.v_ori = np.where(ang > 1e-6, v_ori, np.inf)
 
     @property
     def duration(self) -> float:
@@ -319,9 +325,13 @@ class Chain:
         if not blend.any():
             return rho
         dP = np.gradient(P, tau, axis=0)
-        # Angular rate from consecutive orientations, averaged to the points.
-        dots = np.abs(np.sum(Q[1:] * Q[:-1], axis=1))
-        ang = 2.0 * np.arccos(np.clip(dots, -1.0, 1.0)) / np.diff(tau)
+        # Angular rate from consecutive orientations (atan2 of conj(a) b: accurate near 0),
+        # averaged to the points.
+        a, b = Q[:-1], Q[1:]
+        w = np.abs(np.sum(a * b, axis=1))
+        vec = (a[:, :1] * b[:, 1:] - b[:, :1] * a[:, 1:]
+               - np.cross(a[:, 1:], b[:, 1:]))
+        ang = 2.0 * np.arctan2(np.linalg.norm(vec, axis=1), w) / np.diff(tau)
         om = np.concatenate([[ang[0]], 0.5 * (ang[1:] + ang[:-1]), [ang[-1]]])
         k = np.flatnonzero(blend)
         # The corner of a blended point and where in its window it is.
@@ -335,7 +345,7 @@ class Chain:
         sp = np.linalg.norm(dP[k], axis=1)
         with np.errstate(invalid="ignore", divide="ignore"):
             r1 = np.where(vt > 0, sp / vt, 0.0)
-            r2 = np.where(vo > 0, om[k] / vo, 0.0)
+            r2 = np.where(np.isfinite(vo) & (vo > 0), om[k] / vo, 0.0)
         rho[k] = np.maximum(np.maximum(r1, r2), 1e-6)
         return rho
 
