@@ -10,10 +10,10 @@ TCP speed. It reports
 
 - the cycle time: from the start of the first ``MoveL`` to the stop at the last target (s);
 - the share of the path (by length) where the TCP is below 95 % of the programmed speed;
-- the lowest TCP speed on the path between the first and the last moment at the programmed
-  speed (the acceleration from the start and the stop at the end left out), where (time,
-  position) and which limit holds it there (an axis, the robot's TCP limits, or none: a
-  corner's blend).
+- the lowest TCP speed on the path after the first acceleration (up to the programmed speed,
+  or to where the speed first falls) and before the last deceleration, where (time, position)
+  and which limit holds it there (an axis, the robot's TCP limits, or none: a corner's
+  blend).
 
 Only the painting part counts (the approach ``MoveJ`` is left out). A strategy some of whose
 targets the arm cannot reach in range is not run: its figures are NaN and ``why`` says why.
@@ -162,13 +162,17 @@ def strategy_cycle(strategy: StrategyLike, tool_T: FloatArray, robot: Robot,
     fig.path_length_mm = float(step.sum())
     slow = v < SLOW_FRACTION * speed_mm_s
     fig.share_slow = float(step[slow].sum() / max(fig.path_length_mm, 1e-12))
-    # The lowest speed away from the start and the stop (where every program is slow): from
-    # the first sample at the programmed speed to the last one.
-    inner = np.ones(v.size, dtype=bool)
-    moving = np.flatnonzero(v >= (1.0 - 1e-3) * speed_mm_s)
-    if moving.size:
-        inner[:moving[0]] = False
-        inner[moving[-1] + 1:] = False
+    # The lowest speed away from the start and the stop (where every program is slow): after
+    # the first acceleration (until the programmed speed or the first slowing down) and
+    # before the last deceleration.
+    inner = np.zeros(v.size, dtype=bool)
+    if v.size >= 3:
+        top = v >= (1.0 - 1e-3) * speed_mm_s
+        down = np.concatenate([np.diff(v) < -1e-9, [True]])
+        up = np.concatenate([[True], np.diff(v) > 1e-9])
+        first = int(np.argmax(top | down))
+        last = v.size - 1 - int(np.argmax((top | up)[::-1]))
+        inner[first:last + 1] = True
     if not inner.any():
         inner[:] = True
     k = int(np.flatnonzero(inner)[np.argmin(v[inner])])
