@@ -58,8 +58,10 @@ _LENGTH = {"mm": 1e-3, "m": 1.0}
 _RATE = {"um/s": 1.0}
 #: Faces farther than REACH * R from the TCP get no paint (module docstring).
 REACH = 1.25
-# Samples in one vectorised group at most (bounds the memory of one block).
+# Samples in one vectorised group at most, and faces per block (blocks of 4096 x 16 float32
+# stay in the cache; the loop is memory-bound).
 _GROUP_MAX = 16
+_FACE_BLOCK = 4096
 
 
 @dataclass(frozen=True)
@@ -285,32 +287,39 @@ def film_thickness(gun: Gun, mesh: Mesh, xyz_mm: FloatArray, quat: FloatArray,
         pc = p[idx]
         mid = pc.mean(axis=0)
         rad = REACH * gun.radius + float(np.max(np.linalg.norm(pc - mid, axis=1)))
-        f = np.asarray(tree.query_ball_point(mid, rad), dtype=np.int64)
-        if f.size == 0:
+        found = np.asarray(tree.query_ball_point(mid, rad), dtype=np.int64)
+        if found.size == 0:
             continue
         zz = z[idx].T.astype(np.float32)                                     # [3, S]
         nz = nozzle[idx]
-        cf = cen32[f]
+        nz32 = nz.T.astype(np.float32)
+        nzz = np.einsum("ij,ij->i", nz, z[idx]).astype(np.float32)[None, :]
+        nn = np.einsum("ij,ij->i", nz, nz).astype(np.float32)[None, :]
         # Dense float32 blocks [F, S] (the film needs 1e-4 relative; float32 gives 1e-7),
-        # computed in place: this loop is memory-bound.
-        h = cf @ zz
-        h -= np.einsum("ij,ij->i", nz, z[idx]).astype(np.float32)[None, :]
-        d2 = cf @ nz.T.astype(np.float32)
-        d2 *= -2.0
-        d2 += cen2_32[f][:, None]
-        d2 += np.einsum("ij,ij->i", nz, nz).astype(np.float32)[None, :]   # |c - nozzle|^2
-        np.maximum(h, np.float32(1e-9), out=h)   # behind the nozzle: x < 0 below
-        hh = h * h
-        d2 /= hh                                  # |c - nozzle|^2 / h^2 = 1 + (r / h)^2
-        # x = 1 - (r / r_cone)^2 = 1 - ((r / h)^2) / (R / h0)^2
-        np.multiply(d2, np.float32(-1.0 / rc2_per_h2), out=d2)
-        d2 += np.float32(1.0 + 1.0 / rc2_per_h2)
-        np.maximum(d2, 0.0, out=d2)
-        _power(d2, expo)
-        d2 /= hh                                  # (h0 / h)^2 without h0^2 (in rate0)
-        cosg = np.abs(nrm32[f] @ zz)
-        d2 *= cosg
-        film[f] += rate0 * d2.sum(axis=1, dtype=np.float64)
+        # computed in place and in slices of faces small enough to stay in the cache: this
+        # loop is memory-bound.
+        for a in range(0, found.size, _FACE_BLOCK):
+            f = found[a:a + _FACE_BLOCK]
+            cf = cen32[f]
+            h = cf @ zz
+            h -= nzz
+            d2 = cf @ nz32
+            d2 *= -2.0
+            d2 += cen2_32[f][:, None]
+            d2 += nn                              # |c - nozzle|^2
+            np.maximum(h, np.float32(1e-9), out=h)   # behind the nozzle: x < 0 below
+            hh = h * h
+            d2 /= hh                              # |c - nozzle|^2 / h^2 = 1 + (r / h)^2
+            # x = 1 - (r / r_cone)^2 = 1 - ((r / h)^2) / (R / h0)^2
+            np.multiply(d2, np.float32(-1.0 / rc2_per_h2), out=d2)
+            d2 += np.float32(1.0 + 1.0 / rc2_per_h2)
+            np.maximum(d2, 0.0, out=d2)
+            _power(d2, expo)
+            d2 /= hh                              # (h0 / h)^2 without h0^2 (in rate0)
+            cosg = nrm32[f] @ zz
+            np.abs(cosg, out=cosg)
+            d2 *= cosg
+            film[f] += rate0 * d2.sum(axis=1, dtype=np.float64)
     return film
 
 
