@@ -219,3 +219,31 @@ def test_zone_moves_in_a_program_form_one_chain() -> None:
     inner = log.t > lines[0].t_start + 0.05
     inner &= log.t < lines[-1].t_start + lines[-1].duration - 0.05
     assert log.tcp_speed[inner].min() > 0.99 * 200.0
+
+
+def test_meshes_from_a_path_and_from_an_stl_file(tmp_path: object) -> None:
+    from pathlib import Path
+
+    import trimesh
+    from scipy.spatial import cKDTree
+
+    from rapidgen.paths.cardoor import car_door_path
+
+    pts = car_door_path().p
+    mesh = film.path_mesh(pts, margin=0.05, cell=0.005)
+    # The targets lie on the surface built through them (within the triangles' chords).
+    d, _ = cKDTree(mesh.vertices).query(pts)
+    assert d.max() < 0.005
+    door = film.door_mesh(cell=0.01)
+    f = Path(str(tmp_path)) / "door.stl"
+    trimesh.Trimesh(door.vertices * 1000.0, door.faces).export(str(f))
+    back = film.load_mesh(f)
+    assert back.faces.shape == door.faces.shape
+    np.testing.assert_allclose(np.sort(back.centroids(), axis=0),
+                               np.sort(door.centroids(), axis=0), atol=1e-6)
+    bad = Path(str(tmp_path)) / "bad.stl"
+    bad.write_text("solid nothing\nendsolid nothing\n")
+    from rapidgen.errors import UserError
+
+    with pytest.raises(UserError):
+        film.load_mesh(bad)
