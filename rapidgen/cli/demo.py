@@ -27,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default 1000; the other is the program's v500)")
     parser.add_argument("--mesh", metavar="FILE.stl",
                         help="surface for the paint film (default: the door's skin)")
-    parser.add_argument("--gun", metavar="GUN.json",
+    parser.add_argument("--spray", metavar="SPRAY.json",
                         help="spray model file (default: the built-in, assumed gun)")
     parser.add_argument("-q", "--quiet", action="store_true", help="print the summary only")
 
@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.output)
     with console.status("running the pipeline on the car door"):
         rep = run_demo(out, samples=args.samples, quiet=args.quiet, log=console.log,
-                       fast_mm_s=args.fast, mesh_file=args.mesh, gun_file=args.gun)
+                       fast_mm_s=args.fast, mesh_file=args.mesh, gun_file=args.spray)
     if not args.quiet:
         print(format_report(rep.fit, str(rep.model_file)))
     print(summary_table(rep.rows,

@@ -132,11 +132,13 @@ class PathReferenceRun:
 
 
 def reference_and_baselines(task: Task, path: TaskPath, s_path: FloatArray, phi_own: FloatArray,
-                            speed: float = reference.DEFAULT_PROGRAM_SPEED) -> PathReferenceRun:
+                            speed: float = reference.DEFAULT_PROGRAM_SPEED,
+                            branches: tuple[int, ...] | None = None) -> PathReferenceRun:
     """Densify the path's task points s_path[N, 5] (m, rad; own rotations phi_own[N], rad),
     compute the baselines there, and the path reference with the joint speed norm capped at
     the best feasible baseline's peak (so the reference never turns the arm faster than the
-    careful programmer's program does; uncapped when no baseline is feasible)."""
+    careful programmer's program does; uncapped when no baseline is feasible). ``branches``:
+    the IK branches (cfx) the reference may use (default all eight)."""
     t0 = time.perf_counter()
     factor = densify_factor(s_path)
     s_dense = reference.densify(s_path, factor)
@@ -150,7 +152,8 @@ def reference_and_baselines(task: Task, path: TaskPath, s_path: FloatArray, phi_
         cap = peak if math.isfinite(peak) and peak > 0 else None
     t1 = time.perf_counter()
     try:
-        ref = reference.path_reference(task, s_dense, dt, qdot_cap=cap)
+        ref = reference.path_reference(task, s_dense, dt, qdot_cap=cap,
+                                       branches=branches or tuple(range(8)))
     except UserError as exc:
         raise UserError(_name_point(exc.message, path, factor)) from None
     return PathReferenceRun(factor=factor, s_dense=s_dense, dt=dt, baselines=bl_dense,
@@ -223,12 +226,15 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
               limit_margin: float = DEFAULT_LIMIT_MARGIN, progress: bool | None = None,
               max_degree: int = DEFAULT_MAX_DEGREE, fourier_order: int = 2,
               weighting: str = "none", speed: float = reference.DEFAULT_PROGRAM_SPEED,
-              segments: bool = True) -> FitOutcome:
+              segments: bool = True, branches: tuple[int, ...] | None = None
+              ) -> FitOutcome:
     """Run the whole fit (module docstring) and return the model with its measurements.
 
     ``speed`` (m/s): the programmed TCP speed at which the reference's transitions are checked
     when the path has no times. ``segments``: allow splitting (False: one p(s), verified and
-    reported, never split).
+    reported, never split). ``branches``: the IK branches (cfx) the reference may use (default
+    all eight); the round trip passes the program's own, so the rewritten targets keep its arm
+    configuration.
     """
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -250,7 +256,7 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     s_path[:, 3] = np.unwrap(s_path[:, 3])
     phi_own = np.unwrap(phi_own)
     try:
-        pr = reference_and_baselines(task, path, s_path, phi_own, speed)
+        pr = reference_and_baselines(task, path, s_path, phi_own, speed, branches)
     except UserError as exc:
         raise UserError(exc.message, SourcePos(file=source) if source else None) from None
     factor, s_dense, dt, bl_dense, ref = pr.factor, pr.s_dense, pr.dt, pr.baselines, pr.reference
