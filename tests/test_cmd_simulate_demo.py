@@ -91,6 +91,9 @@ def test_simulate_compares_with_an_existing_log(demo_dir: Path, tmp_path: Path) 
     [
         (["--dt", "0"], "--dt 0 ms is out of range"),
         (["--speed", "-5"], "--speed -5 mm/s is out of range"),
+        (["--fast", "0"], "--fast 0 mm/s is out of range"),
+        (["--mesh", "no_such_mesh.stl"], "mesh file not found"),
+        (["--spray", "no_such_gun.json"], "cannot read the gun file"),
     ],
 )
 def test_simulate_bad_options_are_one_clear_error(demo_dir: Path, tmp_path: Path,

@@ -324,8 +324,9 @@ def test_timed_move_and_period() -> None:
     m = ctl.motions[-1]
     # 50 mm in 2 s (25 mm/s) plus the TCP's acceleration time v / a at the ends.
     expect = 2.0 + 0.025 / (0.98 * ROBOT.tcp_acc_max)
-    assert m.limited_by == "\\T" and m.duration == pytest.approx(expect, abs=5e-4)
-    assert m.steps == math.ceil(m.duration / 0.008 - 1e-6)
+    assert m.limited_by == "\\T" and m.motion_time == pytest.approx(expect, abs=5e-4)
+    assert m.steps == math.ceil(m.motion_time / 0.008 - 1e-6)
+    assert m.duration == pytest.approx(m.steps * 0.008)
     assert np.allclose(np.diff(ctl.joint_log().t[-m.steps:]), 0.008)
 
 

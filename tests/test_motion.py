@@ -110,9 +110,11 @@ def test_long_line_between_stop_points_matches_the_trapezoid() -> None:
         a, vv = 0.98 * robot.tcp_acc_max, v / 1000.0
         closed = L / vv + vv / a
         rec = ctl.motions[-1]
-        print(f"v{v:g}: {rec.duration:.5f} s planned, {closed:.5f} s closed form")
-        assert rec.duration == pytest.approx(closed, abs=0.2 * PERIOD)
-        assert ctl.now == pytest.approx(PERIOD * math.ceil(rec.duration / PERIOD - 1e-6))
+        print(f"v{v:g}: {rec.motion_time:.5f} s planned, {closed:.5f} s closed form")
+        assert rec.motion_time == pytest.approx(closed, abs=0.2 * PERIOD)
+        # The clock (and the motion's duration) in whole periods.
+        assert ctl.now == pytest.approx(PERIOD * math.ceil(rec.motion_time / PERIOD - 1e-6))
+        assert rec.duration == pytest.approx(ctl.now)
 
 
 def test_zone_blends_the_corner_within_its_radius() -> None:
@@ -212,7 +214,7 @@ def test_zone_moves_in_a_program_form_one_chain() -> None:
     res = run_program({"t.mod": src})
     ctl = res.controller
     lines = [m for m in ctl.motions if m.kind == "MoveL"]
-    t_lines = sum(m.duration for m in lines)
+    t_lines = sum(m.duration for m in lines[:-1]) + lines[-1].motion_time
     closed = 0.2 / 0.2 + 0.2 / (0.98 * ROBOT.tcp_acc_max)
     assert t_lines == pytest.approx(closed, abs=2 * PERIOD)
     log = res.log

@@ -2,8 +2,9 @@
 interpolation steps, the joint log shows the gun against the path, ``rapidgen run --signals
 --inputs --answers``, and :mod:`rapidgen.sim.io` (gun signal, on-intervals, painted motions).
 
-Expected values are computed by hand: the model moves a MoveL of L mm at v mm/s in
-ceil(L / v / 0.004) steps of 4 ms (no acceleration in this model) and samples the TCP at each.
+Expected trigger times come from the joint log: the first 4 ms step at which the logged TCP
+has travelled the trigger's distance along the stroke (the model accelerates from rest, so the
+steps are not equally long near the ends).
 """
 
 from __future__ import annotations
@@ -45,6 +46,17 @@ ENDMODULE
 """
 
 
+def reached(log: object, t0: float, dist: float) -> float:
+    """The first log time after ``t0`` (s) at which the TCP has travelled ``dist`` (mm) along
+    its path from where it was at ``t0``."""
+    t = log.t  # type: ignore[attr-defined]
+    xyz = log.xyz  # type: ignore[attr-defined]
+    k0 = int(np.searchsorted(t, t0 + 1e-9)) - 1
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xyz[k0:], axis=0), axis=1))])
+    k = int(np.argmax(s >= dist - 1e-9))
+    return float(t[k0 + k])
+
+
 def test_triggers_fire_at_interpolation_steps_and_the_log_shows_the_gun() -> None:
     run = run_sources_io(PROGRAM)
     c = run.controller
@@ -52,12 +64,14 @@ def test_triggers_fire_at_interpolation_steps_and_the_log_shows_the_gun() -> Non
     assert stroke.kind == "MoveL" and stroke.length_mm == pytest.approx(200.0)
     t0 = stroke.t_start
     assert t0 == pytest.approx(movej.duration + 0.1)
-    # 30 mm at 100 mm/s after the start: 0.4 mm a step, step 75 = 0.3 s; 45 mm before the
-    # end is 155 mm, first reached at step ceil(155 / 0.4) = 388 = 1.552 s
+    # 30 mm after the start (about 0.3 s at 100 mm/s, plus the acceleration from rest); 45 mm
+    # before the end is 155 mm along the stroke.
     spray = run.world.io.get("doSpray").history
     assert [v for _, v in spray] == [1.0, 0.0]
-    assert spray[0][0] == pytest.approx(t0 + 0.3, abs=1e-9)
-    assert spray[1][0] == pytest.approx(t0 + 1.552, abs=1e-9)
+    t_on, t_off = reached(run.log, t0, 30.0), reached(run.log, t0, 155.0)
+    assert 0.3 < t_on - t0 < 0.3 + 0.01 and 1.55 < t_off - t0 < 1.56
+    assert spray[0][0] == pytest.approx(t_on, abs=1e-9)
+    assert spray[1][0] == pytest.approx(t_off, abs=1e-9)
     # on the controller's 4 ms grid
     for t, _ in spray:
         assert (t - t0) / 0.004 == pytest.approx(round((t - t0) / 0.004), abs=1e-6)
@@ -65,15 +79,16 @@ def test_triggers_fire_at_interpolation_steps_and_the_log_shows_the_gun() -> Non
     cols = log.columns()
     assert list(cols)[-2:] == ["doAir", "doSpray"]
     on = log.t[cols["doSpray"] > 0.5]
-    assert on[0] == pytest.approx(t0 + 0.3) and on[-1] == pytest.approx(t0 + 1.548)
-    # where the gun is on, the TCP is between 30 mm and 154.8 mm along the stroke (step 387)
+    assert on[0] == pytest.approx(t_on) and on[-1] == pytest.approx(t_off - 0.004)
+    # where the gun is on, the TCP is between 30 mm and 155 mm along the stroke (to within one
+    # step of 0.4 mm at 100 mm/s)
     y_on = log.xyz[cols["doSpray"] > 0.5, 1]
-    assert y_on.min() == pytest.approx(-70.0, abs=1e-6)
-    assert y_on.max() == pytest.approx(-100.0 + 154.8, abs=1e-6)
+    assert -70.0 - 1e-6 <= y_on.min() < -70.0 + 0.4
+    assert -100.0 + 155.0 - 0.4 < y_on.max() < -100.0 + 155.0 + 1e-6
     assert np.all(cols["doAir"][(log.t > movej.duration) & (log.t <= move2.t_start
                                                           + move2.duration - 1e-9)] == 1.0)
     header = log.csv_text().splitlines()[0].split(",")
-    assert header[-3:] == ["manipulability", "doAir", "doSpray"]
+    assert header[-5:] == ["manipulability", "tcp_speed", "limit", "doAir", "doSpray"]
 
 
 def test_gun_signal_intervals_and_painted_motions() -> None:
@@ -81,11 +96,14 @@ def test_gun_signal_intervals_and_painted_motions() -> None:
     assert gun_signal(run.world) == "doSpray"  # set by a trigger, though doAir changed first
     assert gun_signal(run.world, "DOAIR") == "doAir"
     spans = on_intervals(run.world, "doSpray", run.controller.now)
-    t0 = run.controller.motions[1].t_start
+    stroke = run.controller.motions[1]
+    t0 = stroke.t_start
+    t_on, t_off = reached(run.log, t0, 30.0), reached(run.log, t0, 155.0)
     assert len(spans) == 1
-    assert spans[0][0] == pytest.approx(t0 + 0.3) and spans[0][1] == pytest.approx(t0 + 1.552)
+    assert spans[0][0] == pytest.approx(t_on) and spans[0][1] == pytest.approx(t_off)
     painted = painted_motions(run.controller, spans)
-    assert [round(p.fraction, 6) for p in painted] == [0.0, 0.626, 0.0]  # 1.252 s of 2 s
+    assert [round(p.fraction, 6) for p in painted] == [
+        0.0, round((t_off - t_on) / stroke.duration, 6), 0.0]  # about 1.25 s of 2 s
 
 
 def test_equipment_lag_and_time_triggers() -> None:
@@ -93,10 +111,11 @@ def test_equipment_lag_and_time_triggers() -> None:
                            "TriggEquip gunOn, 30 \\Start, 0.1 \\DOp:=doSpray, 1;").replace(
         "TriggIO gunOff, 45 \\DOp:=doSpray, 0;", "TriggIO gunOff, 0.2 \\Time \\DOp:=doSpray, 0;")
     run = run_sources_io(prog)
-    t0 = run.controller.motions[1].t_start
+    stroke = run.controller.motions[1]
+    t0 = stroke.t_start
     spray = run.world.io.get("doSpray").history
-    assert spray[0][0] == pytest.approx(t0 + 0.2)  # 0.3 s minus 0.1 s lag
-    assert spray[1][0] == pytest.approx(t0 + 1.8)  # 0.2 s before the end of 2 s
+    assert spray[0][0] == pytest.approx(reached(run.log, t0, 30.0) - 0.1)  # 0.1 s lag
+    assert spray[1][0] == pytest.approx(t0 + stroke.duration - 0.2)  # 0.2 s before the end
 
 
 def test_an_output_starts_at_its_signal_file_value_in_the_log() -> None:

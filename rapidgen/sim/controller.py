@@ -203,8 +203,11 @@ class MotionRecord:
     limit set the duration: ``"v_tcp"``, ``"v_ori"``, ``"\\T"``, ``"axis N"`` or ``"none"``),
     ``length_mm`` (TCP path length), ``zone`` (the zonedata's name, else ``"fine"`` or
     ``"pzone_tcp N mm"``), ``zone_mm`` (its ``pzone_tcp``), ``fine`` (a stop point),
-    ``blend_mm`` (the corner blend radius RobotWare would have used at the end of this motion;
-    0 for a stop point or a zone that became one; None while no motion has followed).
+    ``blend_mm`` (the corner blend radius used at the end of this motion; 0 for a stop point or
+    a zone that became one; None while no motion has followed). ``t_start + duration`` is when
+    the next motion starts: a motion that ends at rest lasts whole periods (the clock's), of
+    which the TCP moves ``motion_time`` (s, the planned time to the end pose); in a blended
+    chain a motion spans the programmed time of its segment (``motion_time == duration``).
     """
 
     kind: str
@@ -218,6 +221,7 @@ class MotionRecord:
     zone_mm: float
     fine: bool
     blend_mm: float | None = None
+    motion_time: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -669,7 +673,9 @@ class IRB140Controller(Controller):
             last = np.concatenate([edges, [n]])
             for i, rec in enumerate(recs[a:b]):
                 rec.t_start = t0 + float(plan.t_corner[i])
-                rec.duration = float(plan.t_corner[i + 1] - plan.t_corner[i])
+                rec.motion_time = float(plan.t_corner[i + 1] - plan.t_corner[i])
+                end = n * self.period if i == b - a - 1 else float(plan.t_corner[i + 1])
+                rec.duration = end - float(plan.t_corner[i])
                 rec.steps = int(last[i] - first[i])
                 codes = plan.limit[first[i]:last[i]]
                 # What held the speed for most of the segment (the programmed speed if none).
@@ -908,7 +914,7 @@ class IRB140Controller(Controller):
         rec = self._record(instr, pos, math.nan, 0, prog_kind, length, zone)
         if t_prog <= 0.0:
             # Nothing to move (the target is the current pose).
-            rec.t_start, rec.duration = self.now, 0.0
+            rec.t_start, rec.duration, rec.motion_time = self.now, 0.0, 0.0
             if self._pending:
                 self._flush()
             return
@@ -1028,6 +1034,7 @@ class IRB140Controller(Controller):
         self._pose = None
         rec = self._record(instr, pos, t0, n, limited, length, zone)
         rec.blend_mm = 0.0
+        rec.motion_time = plan.duration if n else 0.0
 
     def _conf_match(self, q: FloatArray, want: NDArray[np.int64]) -> NDArray[np.bool_]:
         """Which rows of ``q[K, 6]`` (rad) have confdata ``want``. An axis within

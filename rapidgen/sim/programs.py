@@ -135,6 +135,17 @@ def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms:
     check_output_dir(out_dir)
     if log_file is not None:
         read_joint_log(Path(log_file))  # a bad log is refused before the simulation runs
+    spray = None
+    user_mesh = None
+    if fast_mm_s is not None:
+        # Bad options and files are refused before the simulation runs.
+        if not (1.0 <= fast_mm_s <= 7000.0):
+            raise UserError(f"--fast {fast_mm_s:g} mm/s is out of range: give 1 to 7000 mm/s")
+        if film:
+            from rapidgen.sim import film as film_mod
+
+            spray = film_mod.load_gun(gun_file)
+            user_mesh = film_mod.load_mesh(mesh_file) if mesh_file is not None else None
     model = load_model(model_file)
     robot = load_robot(model.robot_file)
     how = "the built-in car-door path"
@@ -170,8 +181,7 @@ def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms:
         extra_files: list[str] = []
         if fast_mm_s is not None:
             extra_rows, extra_files = _cycle_and_film(model, robot, path, path_file is None,
-                                                      tmp, fast_mm_s, mesh_file, gun_file,
-                                                      film)
+                                                      tmp, fast_mm_s, user_mesh, spray)
         written = sorted([*files, *program_files, "summary.json", *extra_files,
                           *(p.name for p in plots.values())])
     return {"summary": sim.summary, "rows": sim_mod.summary_rows(sim) + extra_rows,
@@ -180,18 +190,17 @@ def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms:
 
 
 def _cycle_and_film(model: object, robot: object, path: object, door: bool, out: Path,
-                    fast_mm_s: float, mesh_file: str | None, gun_file: str | None,
-                    with_film: bool) -> tuple[list[tuple[str, str]], list[str]]:
-    """Per-strategy cycle figures and paint film into ``out``: rows for the terminal and the
-    files written."""
+                    fast_mm_s: float, user_mesh: object, spray: object
+                    ) -> tuple[list[tuple[str, str]], list[str]]:
+    """Per-strategy cycle figures and, with a ``spray`` model (:class:`film.Gun`), the paint
+    film on ``user_mesh`` (else the door's or a surface through the path) into ``out``: rows
+    for the terminal and the files written."""
     from rapidgen.fit.strategies import strategy_targets
     from rapidgen.robot.tooldata import parse_tooldata
     from rapidgen.sim import cycle
     from rapidgen.sim import film as film_mod
     from rapidgen.sim.plots import plot_film
 
-    if not (1.0 <= fast_mm_s <= 7000.0):
-        raise UserError(f"--fast {fast_mm_s:g} mm/s is out of range: give 1 to 7000 mm/s")
     strategies = strategy_targets(model, path, robot=robot)  # type: ignore[arg-type]
     tool_T = parse_tooldata(model.tooldata, source="model tooldata").tframe  # type: ignore[attr-defined]
     figs = cycle.cycle_table(strategies.values(), tool_T, robot,  # type: ignore[arg-type]
@@ -199,10 +208,12 @@ def _cycle_and_film(model: object, robot: object, path: object, door: bool, out:
     rows = cycle.cycle_rows(figs)
     records = cycle.cycle_summary(figs)
     files = ["cycle.json"]
-    if with_film:
-        gun = film_mod.load_gun(gun_file)
-        if mesh_file is not None:
-            mesh = film_mod.load_mesh(mesh_file)
+    if spray is not None:
+        assert isinstance(spray, film_mod.Gun)
+        gun = spray
+        if user_mesh is not None:
+            assert isinstance(user_mesh, film_mod.Mesh)
+            mesh = user_mesh
         elif door:
             mesh = film_mod.door_mesh(cell=0.006)
         else:
