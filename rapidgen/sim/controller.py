@@ -13,35 +13,40 @@ object frame is reached when ``fk(q) * tframe = uframe * oframe * T_obj``. Stati
 are not modelled and are refused with ``ERR_ARGVALERR``.
 
 Interpolation (period ``period``, default 4 ms, the IRC5's interpolation period as DESIGN.md
-fixes it). Every instruction takes ``n`` whole periods and logs one row per period, at the end of
-each period (no row for the start pose, none while standing still in ``WaitTime``):
+fixes it). The log has one row per period, at the end of each period (no row for the start
+pose, none while standing still in ``WaitTime``). The path:
 
-- ``MoveL``: TCP on the straight segment, orientation slerped, both proportional to time;
-- ``MoveC``: TCP on the circle through start, ``CirPoint`` and ``ToPoint`` at constant speed,
-  orientation slerped from start to ``ToPoint`` (the ``CirPoint`` orientation is not used, as
-  with RobotWare's default ``CirPathMode \\PathFrame`` it only matters for the end; the
-  difference: PathFrame keeps the tool fixed relative to the rotating path frame, this model
-  slerps in the world frame);
-- ``MoveJ`` and ``MoveAbsJ``: all axes linear in time from start to goal (synchronised axes).
+- ``MoveL``: TCP on the straight segment, orientation slerped, both proportional to the path
+  coordinate;
+- ``MoveC``: TCP on the circle through start, ``CirPoint`` and ``ToPoint``, orientation slerped
+  from start to ``ToPoint`` (the ``CirPoint`` orientation is not used, as with RobotWare's
+  default ``CirPathMode \\PathFrame`` it only matters for the end; the difference: PathFrame
+  keeps the tool fixed relative to the rotating path frame, this model slerps in the world
+  frame);
+- ``MoveJ`` and ``MoveAbsJ``: all axes linear in one path coordinate (synchronised axes).
 
-Every segment is computed at once (all steps through the batched IK); no Python loop per step.
+Speed along the path (:mod:`rapidgen.sim.motion`). The programmed time of a motion is the
+slowest of TCP path length / ``v_tcp`` and reorientation angle / ``v_ori`` (or ``\\T``); for
+``MoveJ`` the TCP term uses the straight distance between start and goal TCP. The motion
+follows that programmed speed wherever the robot file's limits allow and is slower where an
+axis would pass its speed or acceleration or the TCP its speed or acceleration along the
+path: the time-optimal speed profile under those bounds, accelerating from and decelerating to
+rest at stop points, sampled exactly at the period. The log's ``tcp_speed`` and ``limit``
+columns show the speed and what holds it. A motion that ends at rest lasts whole periods (the
+last one partly standing still).
 
-Duration. The slowest limit wins: TCP path length / ``v_tcp``, reorientation angle / ``v_ori``,
-and the axis speeds of the robot file (for joint moves ``|dq_i| / qd_max_i``; for Cartesian moves
-the largest joint step along the sampled path). ``\\T`` replaces the first two but not the axis
-speeds. The duration is then rounded up to whole periods (a duration less than 0.001 period
-above a whole number is rounded down, to absorb float32 rounding of RAPID ``num``), so the TCP
-speed is at most the programmed one (+0.1 % of one period) and the motion never more than one
-period longer than programmed. For ``MoveJ`` the TCP term uses the straight distance between
-start and goal TCP. There is no acceleration model: the speed steps
-from zero to the programmed value and back, and ``fine`` and zones give the same path.
-
-Zones. The path is kept exact: a zone point is passed through like a stop point, without the
-corner blend. What the blend would have been is recorded in :attr:`IRB140Controller.motions`
-(``blend_mm``): RobotWare reduces a zone to half the length of the shorter neighbouring segment,
-so ``blend_mm = min(pzone_tcp, L_prev / 2, L_next / 2)``. A zone point followed by ``WaitTime``
-cannot be blended: RobotWare makes it a stop point and logs event 50024 "Corner path failure";
-this model records the same as a warning (:attr:`IRB140Controller.warnings`).
+Look-ahead and zones. Cartesian moves are queued until a stop point (``fine``, ``WaitTime``, a
+joint move, a tool change, an output signal change, a trigger move, :meth:`finish` at the end)
+and then planned as one chain, so the speed carries through the zone points. At a zone point
+the corner is blended within ``blend_mm = min(pzone_tcp, L_prev / 2, L_next / 2)`` (RobotWare
+reduces a zone to half the length of the shorter neighbouring segment) and the orientation
+within ``pzone_ori`` (at least the path zone, cut the same way); see
+:class:`rapidgen.sim.motion.Chain`. A zone point followed by ``WaitTime`` cannot be blended:
+RobotWare makes it a stop point and logs event 50024 "Corner path failure"; this model records
+the same as a warning (:attr:`IRB140Controller.warnings`). A corner path the arm cannot follow
+(out of reach, range or near a singularity) raises :class:`CornerError` when the chain is
+planned, naming the zone instruction. Every instruction's own path is checked when it runs
+(below), sampled at the period at the programmed speed (finer where the axes race).
 
 Configuration. Along a Cartesian move the IK branch follows by continuity from the current
 joints (the branch whose solution at the start is the current joints, each axis unwrapped along
