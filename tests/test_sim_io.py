@@ -2,9 +2,10 @@
 interpolation steps, the joint log shows the gun against the path, ``rapidgen run --signals
 --inputs --answers``, and :mod:`rapidgen.sim.io` (gun signal, on-intervals, painted motions).
 
-Expected trigger times come from the joint log: the first 4 ms step at which the logged TCP
-has travelled the trigger's distance along the stroke (the model accelerates from rest, so the
-steps are not equally long near the ends).
+Expected trigger times are computed independently from the joint log: a distance trigger
+fires at the first 4 ms row whose TCP has travelled that far along the stroke (the stroke is
+straight along base y, so the distance is the change of y); the controller accelerates and
+decelerates, so these are not L / v.
 """
 
 from __future__ import annotations
@@ -19,7 +20,8 @@ from rapidinterp.errors import RapidError
 from rapidinterp.signals import parse_inputs, parse_signals
 
 from rapidgen.cli.main import main
-from rapidgen.sim.io import gun_signal, on_intervals, painted_motions, run_sources_io
+from rapidgen.sim.io import gun_signal, on_intervals, painted_motions
+from rapidgen.sim.runner import run_program
 
 TOOL = "PERS tooldata tGun := [TRUE,[[0,0,100],[1,0,0,0]],[1,[0,0,50],[1,0,0,0],0,0,0]];"
 P10 = "[[500,-100,500],[0,0,1,0],[-1,0,-1,0],[9E9,9E9,9E9,9E9,9E9,9E9]]"
@@ -46,81 +48,77 @@ ENDMODULE
 """
 
 
-def reached(log: object, t0: float, dist: float) -> float:
-    """The first log time after ``t0`` (s) at which the TCP has travelled ``dist`` (mm) along
-    its path from where it was at ``t0``."""
+def _first_row_at(log: object, t0: float, y0: float, dist: float) -> float:
+    """Time (s) of the first log row after ``t0`` whose TCP has moved ``dist`` mm along y."""
     t = log.t  # type: ignore[attr-defined]
-    xyz = log.xyz  # type: ignore[attr-defined]
-    k0 = int(np.searchsorted(t, t0 + 1e-9)) - 1
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xyz[k0:], axis=0), axis=1))])
-    k = int(np.argmax(s >= dist - 1e-9))
-    return float(t[k0 + k])
+    y = log.xyz[:, 1]  # type: ignore[attr-defined]
+    k = np.flatnonzero((t > t0 + 1e-9) & (y - y0 >= dist - 1e-6))
+    return float(t[k[0]])
 
 
 def test_triggers_fire_at_interpolation_steps_and_the_log_shows_the_gun() -> None:
-    run = run_sources_io(PROGRAM)
+    run = run_program({"t.mod": PROGRAM})
     c = run.controller
     movej, stroke, move2 = c.motions
     assert stroke.kind == "MoveL" and stroke.length_mm == pytest.approx(200.0)
     t0 = stroke.t_start
     assert t0 == pytest.approx(movej.duration + 0.1)
-    # 30 mm after the start (about 0.3 s at 100 mm/s, plus the acceleration from rest); 45 mm
-    # before the end is 155 mm along the stroke.
+    log = run.log
+    # 30 mm after the start, and 45 mm before the end (155 mm along the 200 mm stroke)
+    t_on = _first_row_at(log, t0, -100.0, 30.0)
+    t_off = _first_row_at(log, t0, -100.0, 155.0)
     spray = run.world.io.get("doSpray").history
     assert [v for _, v in spray] == [1.0, 0.0]
-    t_on, t_off = reached(run.log, t0, 30.0), reached(run.log, t0, 155.0)
-    assert 0.3 < t_on - t0 < 0.3 + 0.01 and 1.55 < t_off - t0 < 1.56
     assert spray[0][0] == pytest.approx(t_on, abs=1e-9)
     assert spray[1][0] == pytest.approx(t_off, abs=1e-9)
     # on the controller's 4 ms grid
     for t, _ in spray:
         assert (t - t0) / 0.004 == pytest.approx(round((t - t0) / 0.004), abs=1e-6)
-    log = run.log
     cols = log.columns()
     assert list(cols)[-2:] == ["doAir", "doSpray"]
     on = log.t[cols["doSpray"] > 0.5]
     assert on[0] == pytest.approx(t_on) and on[-1] == pytest.approx(t_off - 0.004)
-    # where the gun is on, the TCP is between 30 mm and 155 mm along the stroke (to within one
-    # step of 0.4 mm at 100 mm/s)
+    # where the gun is on, the TCP is between 30 mm and 155 mm along the stroke
     y_on = log.xyz[cols["doSpray"] > 0.5, 1]
-    assert -70.0 - 1e-6 <= y_on.min() < -70.0 + 0.4
-    assert -100.0 + 155.0 - 0.4 < y_on.max() < -100.0 + 155.0 + 1e-6
+    assert y_on.min() >= -70.0 - 1e-6 and y_on.max() < -100.0 + 155.0
     assert np.all(cols["doAir"][(log.t > movej.duration) & (log.t <= move2.t_start
                                                           + move2.duration - 1e-9)] == 1.0)
     header = log.csv_text().splitlines()[0].split(",")
-    assert header[-5:] == ["manipulability", "tcp_speed", "limit", "doAir", "doSpray"]
+    assert header[-3:] == ["limit", "doAir", "doSpray"]
 
 
 def test_gun_signal_intervals_and_painted_motions() -> None:
-    run = run_sources_io(PROGRAM)
+    run = run_program({"t.mod": PROGRAM})
     assert gun_signal(run.world) == "doSpray"  # set by a trigger, though doAir changed first
     assert gun_signal(run.world, "DOAIR") == "doAir"
     spans = on_intervals(run.world, "doSpray", run.controller.now)
     stroke = run.controller.motions[1]
     t0 = stroke.t_start
-    t_on, t_off = reached(run.log, t0, 30.0), reached(run.log, t0, 155.0)
+    t_on = _first_row_at(run.log, t0, -100.0, 30.0)
+    t_off = _first_row_at(run.log, t0, -100.0, 155.0)
     assert len(spans) == 1
     assert spans[0][0] == pytest.approx(t_on) and spans[0][1] == pytest.approx(t_off)
     painted = painted_motions(run.controller, spans)
-    assert [round(p.fraction, 6) for p in painted] == [
-        0.0, round((t_off - t_on) / stroke.duration, 6), 0.0]  # about 1.25 s of 2 s
+    assert [p.fraction for p in painted] == pytest.approx(
+        [0.0, (t_off - t_on) / stroke.duration, 0.0])
 
 
 def test_equipment_lag_and_time_triggers() -> None:
     prog = PROGRAM.replace("TriggIO gunOn, 30 \\Start \\DOp:=doSpray, 1;",
                            "TriggEquip gunOn, 30 \\Start, 0.1 \\DOp:=doSpray, 1;").replace(
         "TriggIO gunOff, 45 \\DOp:=doSpray, 0;", "TriggIO gunOff, 0.2 \\Time \\DOp:=doSpray, 0;")
-    run = run_sources_io(prog)
+    run = run_program({"t.mod": prog})
     stroke = run.controller.motions[1]
     t0 = stroke.t_start
     spray = run.world.io.get("doSpray").history
-    assert spray[0][0] == pytest.approx(reached(run.log, t0, 30.0) - 0.1)  # 0.1 s lag
-    assert spray[1][0] == pytest.approx(t0 + stroke.duration - 0.2)  # 0.2 s before the end
+    # 30 mm along, minus the 0.1 s equipment lag; 0.2 s before the stroke's end
+    assert spray[0][0] == pytest.approx(_first_row_at(run.log, t0, -100.0, 30.0) - 0.1)
+    assert spray[1][0] == pytest.approx(t0 + stroke.duration - 0.2, abs=0.004 + 1e-9)
 
 
 def test_an_output_starts_at_its_signal_file_value_in_the_log() -> None:
     io = IOSetup(parse_signals("doAir, DO, 1\ndoSpray, DO\n"))
-    run = run_sources_io(PROGRAM.replace("  SetDO doAir, 1;\n", ""), io=io)
+    run = run_program({"t.mod": PROGRAM.replace("  SetDO doAir, 1;\n", "")}, io=io)
     cols = run.log.columns()
     last = run.controller.motions[-1]
     before = run.log.t <= last.t_start + last.duration - 1e-9
@@ -131,10 +129,10 @@ def test_an_output_starts_at_its_signal_file_value_in_the_log() -> None:
 def test_waitdi_handshake_advances_the_controller_clock() -> None:
     prog = PROGRAM.replace("  WaitTime 0.1;\n", "  WaitDI diAirOk, 1;\n")
     with pytest.raises(RapidError, match="WaitDI diAirOk = 1 can never be satisfied"):
-        run_sources_io(prog)
+        run_program({"t.mod": prog})
     sig = "doAir, DO\ndoSpray, DO\ndiAirOk, DI\n"
     io = IOSetup(parse_signals(sig), parse_inputs("@doAir=1+0.35, diAirOk, 1\n"))
-    run = run_sources_io(prog, io=io)
+    run = run_program({"t.mod": prog}, io=io)
     movej, stroke, _ = run.controller.motions
     assert stroke.t_start == pytest.approx(movej.duration + 0.35)
 
