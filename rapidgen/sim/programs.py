@@ -215,9 +215,9 @@ def _cycle_and_film(model: object, robot: object, path: object, door: bool, out:
             assert isinstance(user_mesh, film_mod.Mesh)
             mesh = user_mesh
         elif door:
-            mesh = film_mod.door_mesh(cell=0.006)
+            mesh = film_mod.door_mesh(cell=0.008)
         else:
-            mesh = film_mod.path_mesh(path.p, margin=gun.radius, cell=0.006)  # type: ignore[attr-defined]
+            mesh = film_mod.path_mesh(path.p, margin=gun.radius, cell=0.008)  # type: ignore[attr-defined]
         maps: dict[str, object] = {}
         for f, rec in zip(figs, records, strict=True):
             if f.log is None:
