@@ -110,9 +110,11 @@ def test_long_line_between_stop_points_matches_the_trapezoid() -> None:
         a, vv = 0.98 * robot.tcp_acc_max, v / 1000.0
         closed = L / vv + vv / a
         rec = ctl.motions[-1]
-        print(f"v{v:g}: {rec.duration:.5f} s planned, {closed:.5f} s closed form")
-        assert rec.duration == pytest.approx(closed, abs=0.2 * PERIOD)
-        assert ctl.now == pytest.approx(PERIOD * math.ceil(rec.duration / PERIOD - 1e-6))
+        print(f"v{v:g}: {rec.motion_time:.5f} s planned, {closed:.5f} s closed form")
+        assert rec.motion_time == pytest.approx(closed, abs=0.2 * PERIOD)
+        # The clock (and the motion's duration) in whole periods.
+        assert ctl.now == pytest.approx(PERIOD * math.ceil(rec.motion_time / PERIOD - 1e-6))
+        assert rec.duration == pytest.approx(ctl.now)
 
 
 def test_zone_blends_the_corner_within_its_radius() -> None:
@@ -196,3 +198,54 @@ def test_run_prints_a_summary_line(tmp_path: object, capsys: pytest.CaptureFixtu
     assert main(["run", str(mod)]) == 0
     err = capsys.readouterr().err
     assert "cycle time" in err and "3 motions" in err
+
+
+def test_zone_moves_in_a_program_form_one_chain() -> None:
+    """Ten collinear MoveL z10 run through the interpreter: one chain from rest to rest (the
+    interpreter's bookkeeping between instructions must not end it), so the time is the
+    trapezoid's over the whole line, not ten stops."""
+    from rapidgen.sim.runner import run_program
+
+    body = "".join(f"    MoveL Offs(p, 0, {20 * k}, 0), v200, z10, tool0;\n" for k in range(1, 10))
+    src = ("MODULE T\n  VAR robtarget p;\n  PROC main()\n"
+           "    MoveAbsJ [[-10,10,10,0,50,0],[9E9,9E9,9E9,9E9,9E9,9E9]], v1000, fine, tool0;\n"
+           "    p := CRobT(\\Tool:=tool0);\n" + body +
+           "    MoveL Offs(p, 0, 200, 0), v200, fine, tool0;\n  ENDPROC\nENDMODULE\n")
+    res = run_program({"t.mod": src})
+    ctl = res.controller
+    lines = [m for m in ctl.motions if m.kind == "MoveL"]
+    t_lines = sum(m.duration for m in lines[:-1]) + lines[-1].motion_time
+    closed = 0.2 / 0.2 + 0.2 / (0.98 * ROBOT.tcp_acc_max)
+    assert t_lines == pytest.approx(closed, abs=2 * PERIOD)
+    log = res.log
+    inner = log.t > lines[0].t_start + 0.05
+    inner &= log.t < lines[-1].t_start + lines[-1].duration - 0.05
+    assert log.tcp_speed[inner].min() > 0.99 * 200.0
+
+
+def test_meshes_from_a_path_and_from_an_stl_file(tmp_path: object) -> None:
+    from pathlib import Path
+
+    import trimesh
+    from scipy.spatial import cKDTree
+
+    from rapidgen.paths.cardoor import car_door_path
+
+    pts = car_door_path().p
+    mesh = film.path_mesh(pts, margin=0.05, cell=0.005)
+    # The targets lie on the surface built through them (within the triangles' chords).
+    d, _ = cKDTree(mesh.vertices).query(pts)
+    assert d.max() < 0.005
+    door = film.door_mesh(cell=0.01)
+    f = Path(str(tmp_path)) / "door.stl"
+    trimesh.Trimesh(door.vertices * 1000.0, door.faces).export(str(f))
+    back = film.load_mesh(f)
+    assert back.faces.shape == door.faces.shape
+    np.testing.assert_allclose(np.sort(back.centroids(), axis=0),
+                               np.sort(door.centroids(), axis=0), atol=1e-6)
+    bad = Path(str(tmp_path)) / "bad.stl"
+    bad.write_text("solid nothing\nendsolid nothing\n")
+    from rapidgen.errors import UserError
+
+    with pytest.raises(UserError):
+        film.load_mesh(bad)
