@@ -120,7 +120,8 @@ def test_taco_module_round_trip_keeps_bytes_crlf_and_air_moves(taco: Path) -> No
     lines = orig.splitlines()
     # 13 targets per stroke, two strokes; the approach, transfer and retract moves keep theirs.
     assert len(changed) == 26
-    assert all(",v300,z5,tGun" in lines[i - 1] for i in changed)
+    assert all(",v300," in lines[i - 1] and "tGun\\WObj:=wPanel;" in lines[i - 1]
+               for i in changed)
     assert _without_orient_conf(orig) == _without_orient_conf(new)
     diff = [d for d in difflib.unified_diff(lines, new.splitlines(), lineterm="", n=0)
             if d.startswith(("+", "-")) and not d.startswith(("+++", "---"))]
@@ -147,19 +148,53 @@ def test_online_variant_wraps_painting_targets_and_runs(tmp_path: Path) -> None:
     assert res.how == "end"
 
 
-def test_program_with_outputs_needs_a_named_stretch(tmp_path: Path,
-                                                    capsys: pytest.CaptureFixture[str]) -> None:
-    text = SIDE.read_text().replace("        WaitTime 0.2;\n",
-                                    "        WaitTime 0.2;\n        SetDO doSpray, 1;\n")
+def test_gun_signal_chooses_the_painting_moves(tmp_path: Path) -> None:
+    """SidePanel.mod opens doSpray after reaching pRow1_01 and closes it after pRow3_16: the
+    moves made with it on (pRow1_02 .. pRow3_16) paint, read from a run of the program."""
+    from rapidgen.paths.rapidmodule import read_program
+    from rapidgen.sim.painting import painting_moves
+
+    prog = read_program({str(SIDE): SIDE.read_text()})
+    for gun in (None, "doSpray"):
+        sel = painting_moves(prog, gun=gun)
+        labels = [prog.moves[i].label for i in sel.painting]
+        assert labels[0] == "pRow1_02" and labels[-1] == "pRow3_16" and len(labels) == 47
+        assert "doSpray on" in sel.how
+    rc, out = _optimize(tmp_path, SIDE)
+    assert rc == 0
+    orig, new = SIDE.read_text(), (out / "SidePanel.mod").read_text()
+    lines = orig.splitlines()
+    changed = _changed_lines(orig, new)
+    assert changed and all(lines[i - 1].lstrip().startswith("CONST robtarget pRow")
+                           for i in changed)
+    assert not any("pRow1_01:=" in lines[i - 1] for i in changed)  # reached with the gun off
+
+
+def test_taco_module_painting_from_its_triggers(tmp_path: Path) -> None:
+    """TacoPanel.mod switches doPaint with TriggIO/TriggL: on from the stroke's first target,
+    off at its last; the first target of each stroke is reached with the gun off."""
+    rc, out = _optimize(tmp_path, TACO)
+    assert rc == 0
+    orig, new = TACO.read_text(), (out / "TacoPanel.mod").read_text()
+    changed = _changed_lines(orig, new)
+    assert len(changed) == 24
+    lines = orig.splitlines()
+    firsts = [i + 2 for i, ln in enumerate(lines) if ln.strip() in ("stroke_1:", "stroke_2:")]
+    assert not set(firsts) & set(changed)
+    assert _without_orient_conf(orig) == _without_orient_conf(new)
+
+
+def test_gun_that_is_never_on_during_a_move_is_refused(tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]
+                                                      ) -> None:
+    text = SIDE.read_text().replace("        SetDO doSpray,1;\n", "")
     src = tmp_path / "Gun.mod"
-    src.write_text(text)
+    src.write_text(text.replace("        SetDO doSpray,0;\n",
+                                "        SetDO doSpray,0;\n        SetDO doSpray,1;\n"
+                                "        SetDO doSpray,0;\n"))
     rc, out = _optimize(tmp_path, src)
-    err = capsys.readouterr().err
-    assert rc == 1 and "simulated I/O" in err and "--paint-from" in err
-    assert f"{src}:70:9:" in err and "SetDO doSpray" in err  # points at it
+    assert rc == 1 and "never on during a move" in capsys.readouterr().err
     assert not out.exists()
-    rc, _ = _optimize(tmp_path, src, "--gun", "doSpray")
-    assert rc == 1 and "simulated I/O" in capsys.readouterr().err
 
 
 def test_output_never_overwrites_the_input(tmp_path: Path,
@@ -218,3 +253,28 @@ def test_reader_takes_array_elements_and_refuses_undefined_procedures() -> None:
     np.testing.assert_allclose(prog.moves[0].T_base[:3, 3], [0.004, 0.005, 0.006])
     with pytest.raises(UserError, match="outside the array"):
         read_program({"m.mod": text.replace("pRow{2},v100", "pRow{3},v100")})
+
+
+def test_online_with_a_segmented_model_passes_each_targets_segment(taco: Path,
+                                                                   tmp_path: Path) -> None:
+    """A model of two segments (here the same p(s) twice, over the same domain): each wrapped
+    target names the segment the Python mirror chose, and the program runs with the
+    generated redundancy module."""
+    import dataclasses
+
+    from rapidgen.fit.modelfile import Segment, save_model
+    from rapidgen.sim.runner import run_program
+
+    model = load_model(taco / "model.json")
+    first = model.segments[0]
+    second = Segment(first.domain_min, first.domain_max, first.normalisation, first.terms,
+                     first.coefs.copy(), {})
+    seg_model = dataclasses.replace(model, extra_segments=[second])
+    mfile = tmp_path / "seg.json"
+    save_model(seg_model, mfile)
+    out = tmp_path / "out"
+    assert main(["optimize", str(TACO), "-o", str(out), "-q", "--online", "--model",
+                 str(mfile)]) == 0
+    new = (out / "TacoPanel.mod").read_text()
+    assert new.count("\\Seg:=") == 24
+    assert run_program([out / "TacoPanel.mod", out / "Redundancy.mod"]).how == "end"

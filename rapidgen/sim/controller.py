@@ -13,35 +13,40 @@ object frame is reached when ``fk(q) * tframe = uframe * oframe * T_obj``. Stati
 are not modelled and are refused with ``ERR_ARGVALERR``.
 
 Interpolation (period ``period``, default 4 ms, the IRC5's interpolation period as DESIGN.md
-fixes it). Every instruction takes ``n`` whole periods and logs one row per period, at the end of
-each period (no row for the start pose, none while standing still in ``WaitTime``):
+fixes it). The log has one row per period, at the end of each period (no row for the start
+pose, none while standing still in ``WaitTime``). The path:
 
-- ``MoveL``: TCP on the straight segment, orientation slerped, both proportional to time;
-- ``MoveC``: TCP on the circle through start, ``CirPoint`` and ``ToPoint`` at constant speed,
-  orientation slerped from start to ``ToPoint`` (the ``CirPoint`` orientation is not used, as
-  with RobotWare's default ``CirPathMode \\PathFrame`` it only matters for the end; the
-  difference: PathFrame keeps the tool fixed relative to the rotating path frame, this model
-  slerps in the world frame);
-- ``MoveJ`` and ``MoveAbsJ``: all axes linear in time from start to goal (synchronised axes).
+- ``MoveL``: TCP on the straight segment, orientation slerped, both proportional to the path
+  coordinate;
+- ``MoveC``: TCP on the circle through start, ``CirPoint`` and ``ToPoint``, orientation slerped
+  from start to ``ToPoint`` (the ``CirPoint`` orientation is not used, as with RobotWare's
+  default ``CirPathMode \\PathFrame`` it only matters for the end; the difference: PathFrame
+  keeps the tool fixed relative to the rotating path frame, this model slerps in the world
+  frame);
+- ``MoveJ`` and ``MoveAbsJ``: all axes linear in one path coordinate (synchronised axes).
 
-Every segment is computed at once (all steps through the batched IK); no Python loop per step.
+Speed along the path (:mod:`rapidgen.sim.motion`). The programmed time of a motion is the
+slowest of TCP path length / ``v_tcp`` and reorientation angle / ``v_ori`` (or ``\\T``); for
+``MoveJ`` the TCP term uses the straight distance between start and goal TCP. The motion
+follows that programmed speed wherever the robot file's limits allow and is slower where an
+axis would pass its speed or acceleration or the TCP its speed or acceleration along the
+path: the time-optimal speed profile under those bounds, accelerating from and decelerating to
+rest at stop points, sampled exactly at the period. The log's ``tcp_speed`` and ``limit``
+columns show the speed and what holds it. A motion that ends at rest lasts whole periods (the
+last one partly standing still).
 
-Duration. The slowest limit wins: TCP path length / ``v_tcp``, reorientation angle / ``v_ori``,
-and the axis speeds of the robot file (for joint moves ``|dq_i| / qd_max_i``; for Cartesian moves
-the largest joint step along the sampled path). ``\\T`` replaces the first two but not the axis
-speeds. The duration is then rounded up to whole periods (a duration less than 0.001 period
-above a whole number is rounded down, to absorb float32 rounding of RAPID ``num``), so the TCP
-speed is at most the programmed one (+0.1 % of one period) and the motion never more than one
-period longer than programmed. For ``MoveJ`` the TCP term uses the straight distance between
-start and goal TCP. There is no acceleration model: the speed steps
-from zero to the programmed value and back, and ``fine`` and zones give the same path.
-
-Zones. The path is kept exact: a zone point is passed through like a stop point, without the
-corner blend. What the blend would have been is recorded in :attr:`IRB140Controller.motions`
-(``blend_mm``): RobotWare reduces a zone to half the length of the shorter neighbouring segment,
-so ``blend_mm = min(pzone_tcp, L_prev / 2, L_next / 2)``. A zone point followed by ``WaitTime``
-cannot be blended: RobotWare makes it a stop point and logs event 50024 "Corner path failure";
-this model records the same as a warning (:attr:`IRB140Controller.warnings`).
+Look-ahead and zones. Cartesian moves are queued until a stop point (``fine``, ``WaitTime``, a
+joint move, a tool change, an output signal change, a trigger move, :meth:`finish` at the end)
+and then planned as one chain, so the speed carries through the zone points. At a zone point
+the corner is blended within ``blend_mm = min(pzone_tcp, L_prev / 2, L_next / 2)`` (RobotWare
+reduces a zone to half the length of the shorter neighbouring segment) and the orientation
+within ``pzone_ori`` (at least the path zone, cut the same way); see
+:class:`rapidgen.sim.motion.Chain`. A zone point followed by ``WaitTime`` cannot be blended:
+RobotWare makes it a stop point and logs event 50024 "Corner path failure"; this model records
+the same as a warning (:attr:`IRB140Controller.warnings`). A corner path the arm cannot follow
+(out of reach, range or near a singularity) raises :class:`CornerError` when the chain is
+planned, naming the zone instruction. Every instruction's own path is checked when it runs
+(below), sampled at the period at the programmed speed (finer where the axes race).
 
 Configuration. Along a Cartesian move the IK branch follows by continuity from the current
 joints (the branch whose solution at the start is the current joints, each axis unwrapped along
@@ -203,8 +208,11 @@ class MotionRecord:
     limit set the duration: ``"v_tcp"``, ``"v_ori"``, ``"\\T"``, ``"axis N"`` or ``"none"``),
     ``length_mm`` (TCP path length), ``zone`` (the zonedata's name, else ``"fine"`` or
     ``"pzone_tcp N mm"``), ``zone_mm`` (its ``pzone_tcp``), ``fine`` (a stop point),
-    ``blend_mm`` (the corner blend radius RobotWare would have used at the end of this motion;
-    0 for a stop point or a zone that became one; None while no motion has followed).
+    ``blend_mm`` (the corner blend radius used at the end of this motion; 0 for a stop point or
+    a zone that became one; None while no motion has followed). ``t_start + duration`` is when
+    the next motion starts: a motion that ends at rest lasts whole periods (the clock's), of
+    which the TCP moves ``motion_time`` (s, the planned time to the end pose); in a blended
+    chain a motion spans the programmed time of its segment (``motion_time == duration``).
     """
 
     kind: str
@@ -218,6 +226,7 @@ class MotionRecord:
     zone_mm: float
     fine: bool
     blend_mm: float | None = None
+    motion_time: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -590,18 +599,16 @@ class IRB140Controller(Controller):
         return rec
 
     # ------------------------------------------------------------------------------ clock
-    @property
-    def now(self) -> float:
-        """The simulated clock (s). Reading it while motions are queued executes them first:
-        what reads the clock (``WaitTime``, ``ClkRead``, timers, a signal change) comes after
-        the queued motion, whose last zone point then acts as a stop point."""
-        if getattr(self, "_pending", None):
+    def signal_changed(self, name: str, value: float, t: float) -> None:
+        """An output changed at ``t`` (s, the interpreter's clock). While moves are queued that
+        clock stands at the end of the executed motion: the queued chain is executed first and
+        the change logged when it ends (its last zone point acts as a stop point)."""
+        if self._pending:
+            before = self.now
             self._flush()
-        return self._now
-
-    @now.setter
-    def now(self, value: float) -> None:
-        self._now = float(value)
+            if t <= before + 1e-12:
+                t = self.now
+        super().signal_changed(name, value, t)
 
     # ------------------------------------------------------------------------------ look-ahead
     def _queue(self, seg: motion.Segment, rec: MotionRecord, tool_idx: int, what: str,
@@ -671,7 +678,9 @@ class IRB140Controller(Controller):
             last = np.concatenate([edges, [n]])
             for i, rec in enumerate(recs[a:b]):
                 rec.t_start = t0 + float(plan.t_corner[i])
-                rec.duration = float(plan.t_corner[i + 1] - plan.t_corner[i])
+                rec.motion_time = float(plan.t_corner[i + 1] - plan.t_corner[i])
+                end = n * self.period if i == b - a - 1 else float(plan.t_corner[i + 1])
+                rec.duration = end - float(plan.t_corner[i])
                 rec.steps = int(last[i] - first[i])
                 codes = plan.limit[first[i]:last[i]]
                 # What held the speed for most of the segment (the programmed speed if none).
@@ -741,6 +750,7 @@ class IRB140Controller(Controller):
                    time: float | None, triggers: tuple[Trigger, ...], pos: Pos) -> list[float]:
         """``TriggL/J/C``: the move, then each trigger's firing time at an interpolation step
         (s) from the steps this motion produced (:meth:`motion_profile`)."""
+        self._flush()  # the trigger's t0 is the end of what is queued before it
         self._profile = []
         try:
             return super().trigg_move(kind, to_point, speed, zone, tool, wobj,
@@ -909,7 +919,7 @@ class IRB140Controller(Controller):
         rec = self._record(instr, pos, math.nan, 0, prog_kind, length, zone)
         if t_prog <= 0.0:
             # Nothing to move (the target is the current pose).
-            rec.t_start, rec.duration = self.now, 0.0
+            rec.t_start, rec.duration, rec.motion_time = self.now, 0.0, 0.0
             if self._pending:
                 self._flush()
             return
@@ -918,6 +928,7 @@ class IRB140Controller(Controller):
             quat0=np.array(quat0), quat1=np.array(quat1), length=length, angle=angle,
             tau=t_prog, tool_inv=Tt_inv, branch=branch,
             t_min=float(np.max(np.sum(np.abs(np.diff(path, axis=0)), axis=0) / qd_max)),
+            v_ori=0.0 if time is not None else math.radians(speed.v_ori),
             zone=0.0 if zone.finep else float(zone.pzone_tcp) * _MM,
             zone_ori=0.0 if zone.finep else float(zone.pzone_ori) * _MM)
         if via is not None:
@@ -1028,6 +1039,7 @@ class IRB140Controller(Controller):
         self._pose = None
         rec = self._record(instr, pos, t0, n, limited, length, zone)
         rec.blend_mm = 0.0
+        rec.motion_time = plan.duration if n else 0.0
 
     def _conf_match(self, q: FloatArray, want: NDArray[np.int64]) -> NDArray[np.bool_]:
         """Which rows of ``q[K, 6]`` (rad) have confdata ``want``. An axis within

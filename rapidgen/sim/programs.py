@@ -31,7 +31,10 @@ def read_joint_log(file: Path) -> dict[str, FloatArray]:
     from rapidgen.fileio import read_text_file
 
     text = read_text_file(file, "joint log")
-    rows = list(csv.reader(text.splitlines()))
+    try:
+        rows = list(csv.reader(text.splitlines()))
+    except csv.Error as exc:
+        raise UserError(f"the joint log is not a CSV file: {exc}", SourcePos(str(file))) from None
     if not rows:
         raise UserError("empty joint log", SourcePos(str(file), 1, 1, ""))
     head = [h.strip() for h in rows[0]]
@@ -135,6 +138,17 @@ def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms:
     check_output_dir(out_dir)
     if log_file is not None:
         read_joint_log(Path(log_file))  # a bad log is refused before the simulation runs
+    spray = None
+    user_mesh = None
+    if fast_mm_s is not None:
+        # Bad options and files are refused before the simulation runs.
+        if not (1.0 <= fast_mm_s <= 7000.0):
+            raise UserError(f"--fast {fast_mm_s:g} mm/s is out of range: give 1 to 7000 mm/s")
+        if film:
+            from rapidgen.sim import film as film_mod
+
+            spray = film_mod.load_gun(gun_file)
+            user_mesh = film_mod.load_mesh(mesh_file) if mesh_file is not None else None
     model = load_model(model_file)
     robot = load_robot(model.robot_file)
     how = "the built-in car-door path"
@@ -144,7 +158,13 @@ def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms:
         if paint_from or paint_to or gun:
             raise UserError("--paint-from, --paint-to and --gun select moves of --path PROGRAM")
         path = car_door_path()
-    sim = sim_mod.simulate(model, robot, path, dt=dt_ms / 1000.0, speed=speed_mm_s / 1000.0)
+    try:
+        sim = sim_mod.simulate(model, robot, path, dt=dt_ms / 1000.0,
+                               speed=speed_mm_s / 1000.0)
+    except UserError as exc:
+        if exc.pos.file is None and path_file:
+            raise UserError(exc.message, SourcePos(path_file)) from None
+        raise
     executed = None
     program_files: list[str] = []
     files = sim_mod.simulation_files(sim)
@@ -170,8 +190,7 @@ def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms:
         extra_files: list[str] = []
         if fast_mm_s is not None:
             extra_rows, extra_files = _cycle_and_film(model, robot, path, path_file is None,
-                                                      tmp, fast_mm_s, mesh_file, gun_file,
-                                                      film)
+                                                      tmp, fast_mm_s, user_mesh, spray)
         written = sorted([*files, *program_files, "summary.json", *extra_files,
                           *(p.name for p in plots.values())])
     return {"summary": sim.summary, "rows": sim_mod.summary_rows(sim) + extra_rows,
@@ -180,18 +199,17 @@ def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms:
 
 
 def _cycle_and_film(model: object, robot: object, path: object, door: bool, out: Path,
-                    fast_mm_s: float, mesh_file: str | None, gun_file: str | None,
-                    with_film: bool) -> tuple[list[tuple[str, str]], list[str]]:
-    """Per-strategy cycle figures and paint film into ``out``: rows for the terminal and the
-    files written."""
+                    fast_mm_s: float, user_mesh: object, spray: object
+                    ) -> tuple[list[tuple[str, str]], list[str]]:
+    """Per-strategy cycle figures and, with a ``spray`` model (:class:`film.Gun`), the paint
+    film on ``user_mesh`` (else the door's or a surface through the path) into ``out``: rows
+    for the terminal and the files written."""
     from rapidgen.fit.strategies import strategy_targets
     from rapidgen.robot.tooldata import parse_tooldata
     from rapidgen.sim import cycle
     from rapidgen.sim import film as film_mod
     from rapidgen.sim.plots import plot_film
 
-    if not (1.0 <= fast_mm_s <= 7000.0):
-        raise UserError(f"--fast {fast_mm_s:g} mm/s is out of range: give 1 to 7000 mm/s")
     strategies = strategy_targets(model, path, robot=robot)  # type: ignore[arg-type]
     tool_T = parse_tooldata(model.tooldata, source="model tooldata").tframe  # type: ignore[attr-defined]
     figs = cycle.cycle_table(strategies.values(), tool_T, robot,  # type: ignore[arg-type]
@@ -199,14 +217,16 @@ def _cycle_and_film(model: object, robot: object, path: object, door: bool, out:
     rows = cycle.cycle_rows(figs)
     records = cycle.cycle_summary(figs)
     files = ["cycle.json"]
-    if with_film:
-        gun = film_mod.load_gun(gun_file)
-        if mesh_file is not None:
-            mesh = film_mod.load_mesh(mesh_file)
+    if spray is not None:
+        assert isinstance(spray, film_mod.Gun)
+        gun = spray
+        if user_mesh is not None:
+            assert isinstance(user_mesh, film_mod.Mesh)
+            mesh = user_mesh
         elif door:
-            mesh = film_mod.door_mesh(cell=0.006)
+            mesh = film_mod.door_mesh(cell=0.008)
         else:
-            mesh = film_mod.path_mesh(path.p, margin=gun.radius, cell=0.006)  # type: ignore[attr-defined]
+            mesh = film_mod.path_mesh(path.p, margin=gun.radius, cell=0.008)  # type: ignore[attr-defined]
         maps: dict[str, object] = {}
         for f, rec in zip(figs, records, strict=True):
             if f.log is None:
