@@ -693,7 +693,7 @@ def test_hood_pointing_down_runs_through_its_task_frame() -> None:
     from rapidgen.robot.tooldata import parse_tooldata
 
     # The flange-aligned frame of the default gun: the hand-made constant phi below was chosen
-    # for it (the default tool's frame is turned -105 deg about the spray axis).
+    # for it (the default tool's frame is turned +105 deg about the spray axis).
     tooldata = "[TRUE,[[173.205,0,200],[0.866025,0,0.5,0]],[1.5,[60,0,80],[1,0,0,0],0,0,0]]"
 
     hp = hood_path()

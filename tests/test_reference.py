@@ -91,7 +91,7 @@ def test_two_mirror_maxima_at_the_door_centre() -> None:
 
 def test_phi_zero_reaches_the_door_with_the_default_tool_and_not_with_the_flange_aligned_one(
         ) -> None:
-    """The default tool's frame is turned -105 deg about the spray axis (rapidgen.robot.tooldata)
+    """The default tool's frame is turned +105 deg about the spray axis (rapidgen.robot.tooldata)
     so that phi = 0 reaches every target of the door on some branch; with the flange-aligned
     frame it is infeasible on part of the door on every branch."""
     from rapidgen.robot.tooldata import parse_tooldata

@@ -22,9 +22,9 @@ line:column inside the text (1-based):
 The default tool (:data:`DEFAULT_TOOLDATA`) is an ASSUMPTION: the ABB RB1000-WSC spray gun used by
 the paper has no public geometry. rapidgen assumes a spray axis tilted 60 deg from the flange z
 axis about the flange y axis, the nozzle 100 mm out along flange z and the TCP at a 200 mm
-standoff along the spray axis: ``tframe = [[173.205, 0, 200], [0.527203, -0.396677, 0.304381,
--0.687064]]`` (``100 + 200 cos 60 = 200``, ``200 sin 60 = 173.205``; the orient is
-Ry(60 deg) Rz(-105 deg)).
+standoff along the spray axis: ``tframe = [[173.205, 0, 200], [0.527203, 0.396677, 0.304381,
+0.687064]]`` (``100 + 200 cos 60 = 200``, ``200 sin 60 = 173.205``; the orient is
+Ry(60 deg) Rz(+105 deg)).
 
 The frame's rotation about the spray axis is a convention of the tool data, not of the gun:
 a symmetric gun paints the same whichever way its TCP frame's x axis points, and it decides
@@ -32,9 +32,10 @@ only what "phi = 0" means. The flange-aligned choice (``[cos 30, 0, sin 30, 0]``
 flange's x-z plane) makes phi = 0 leave axis 5's range at 105 of the built-in car door's 121
 targets. rapidgen's default turns the TCP frame by the smallest angle, in steps of 15 deg, with
 which phi = 0 keeps every axis in range at every target of the door (axes 4 and 6 continued
-along the path), as in the paper's Figs. 7-9: both +105 and -105 deg do; -105 is taken because
-with +105 phi = 0 is within 1 deg of the best constant rotation and the comparison would show
-one baseline twice. The fitted p(s), the reference and the other baselines do not depend on
+along the path), as in the paper's Figs. 7-9. Both +105 and -105 deg do; the tie goes to the
+positive turn, a rule that looks at no result. (With it phi = 0 is within about 1 deg of the
+best constant rotation on the door, so those two baselines nearly coincide there; -105 would
+make phi = 0 look worse, and choosing by that would be tuning the comparison.) The fitted p(s), the reference and the other baselines do not depend on
 the convention (they are the same poses, relabelled).
 Its load (1.5 kg, centre of gravity [60, 0, 80] mm) is likewise an assumption of the order of a
 compact spray gun with its hoses; it does not enter the kinematics.
@@ -57,7 +58,7 @@ FloatArray = NDArray[np.float64]
 QUAT_NORM_TOL = 1e-3
 
 #: The assumed spray gun (see module docstring: an assumption, not ABB data).
-DEFAULT_TOOLDATA = ("[TRUE,[[173.205,0,200],[0.527203,-0.396677,0.304381,-0.687064]],"
+DEFAULT_TOOLDATA = ("[TRUE,[[173.205,0,200],[0.527203,0.396677,0.304381,0.687064]],"
                     "[1.5,[60,0,80],[1,0,0,0],0,0,0]]")
 
 _MM = 1e-3
