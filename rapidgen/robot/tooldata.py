@@ -35,8 +35,9 @@ which phi = 0 keeps every axis in range at every target of the door (axes 4 and 
 along the path), as in the paper's Figs. 7-9. Both +105 and -105 deg do; the tie goes to the
 positive turn, a rule that looks at no result. (With it phi = 0 is within about 1 deg of the
 best constant rotation on the door, so those two baselines nearly coincide there; -105 would
-make phi = 0 look worse, and choosing by that would be tuning the comparison.) The fitted p(s), the reference and the other baselines do not depend on
-the convention (they are the same poses, relabelled).
+make phi = 0 look worse, and choosing by that would be tuning the comparison.) The fitted
+p(s), the reference and the other baselines do not depend on the convention (they are the same
+poses, relabelled).
 Its load (1.5 kg, centre of gravity [60, 0, 80] mm) is likewise an assumption of the order of a
 compact spray gun with its hoses; it does not enter the kinematics.
 """
