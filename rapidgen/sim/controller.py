@@ -846,7 +846,7 @@ class IRB140Controller(Controller):
                 return np.asarray(centre + radius * (np.cos(a)[:, None] * u
                                                      + np.sin(a)[:, None] * v), dtype=np.float64)
         angle = _qangle(quat0, quat1)
-        t_prog, _limited = self._programmed_time(what, length, angle, speed, time)
+        t_prog, prog_kind = self._programmed_time(what, length, angle, speed, time)
         n = self._steps(t_prog)
         Tt_inv = self._tool_inv[tool_idx]
         qd_max = self.robot.qd_max
@@ -890,7 +890,6 @@ class IRB140Controller(Controller):
             if need_n <= n:
                 break
             n = need_n
-            f"axis {int(np.argmax(rates)) + 1}"
         viol = self._range_violation(path)
         if viol is not None:
             k, j, value, excess = viol
@@ -909,13 +908,6 @@ class IRB140Controller(Controller):
                     "\\Off accepts the reached configuration)")
         self.q = path[-1].copy()
         self._pose = (tool_idx, T_goal, quat1)
-        if time is not None:
-            prog_kind = "\\T"
-        elif length > 1e-12 and (angle <= 1e-12 or length / (speed.v_tcp * _MM)
-                                 >= angle / math.radians(speed.v_ori)):
-            prog_kind = "v_tcp"
-        else:
-            prog_kind = "v_ori" if angle > 1e-12 else "none"
         rec = self._record(instr, pos, math.nan, 0, prog_kind, length, zone)
         if t_prog <= 0.0:
             # Nothing to move (the target is the current pose).
