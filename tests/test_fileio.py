@@ -26,6 +26,19 @@ from rapidgen.fileio import (
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "own_path"
 IS_ROOT = hasattr(os, "geteuid") and os.geteuid() == 0
 
+def _fifo_reader(fifo: Path) -> tuple[threading.Thread, list[bytes]]:
+    """Make the FIFO ``fifo`` and start a thread that reads it to the end into the list."""
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+
+    def reader() -> None:
+        with open(fifo, "rb") as fh:
+            got.append(fh.read())
+
+    t = threading.Thread(target=reader)
+    t.start()
+    return t, got
+
 
 def _mode(p: Path) -> int:
     return stat.S_IMODE(os.stat(p).st_mode)
@@ -71,15 +84,7 @@ def test_dev_null_is_written_through_not_replaced() -> None:
 
 def test_fifo_is_written_through(tmp_path: Path) -> None:
     fifo = tmp_path / "pipe"
-    os.mkfifo(fifo)
-    got: list[bytes] = []
-
-    def reader() -> None:
-        with open(fifo, "rb") as fh:
-            got.append(fh.read())
-
-    t = threading.Thread(target=reader)
-    t.start()
+    t, got = _fifo_reader(fifo)
     atomic_write_text(fifo, "through the pipe\n")
     t.join(10)
     assert got == [b"through the pipe\n"]
@@ -196,15 +201,7 @@ def test_fit_to_dev_null_and_through_a_symlink_like_a_redirect(tmp_path: Path) -
 
 def test_run_log_to_a_fifo_is_written_through(tmp_path: Path) -> None:
     fifo = tmp_path / "joints.csv"
-    os.mkfifo(fifo)
-    got: list[bytes] = []
-
-    def reader() -> None:
-        with open(fifo, "rb") as fh:
-            got.append(fh.read())
-
-    t = threading.Thread(target=reader)
-    t.start()
+    t, got = _fifo_reader(fifo)
     res = _rapidgen("run", str(EXAMPLES / "TacoPanel.mod"), "--log", str(fifo))
     t.join(60)
     assert res.returncode == 0, res.stderr
