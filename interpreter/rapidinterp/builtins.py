@@ -21,7 +21,7 @@ from typing import Any
 
 from . import controller as C  # noqa: N812
 from . import rtypes as T  # noqa: N812
-from .builtins_io import apply_triggers, trigger_list
+from .builtins_io import _digital, apply_triggers, trigger_list
 from .errors import ControllerError, Pos
 from .registry import BUILTINS, BParam, Builtin, fill_not_simulated, rt_error, simulate
 from .runtime import ABSENT, Runtime
@@ -647,7 +647,9 @@ def _trigg_move(ctx: Runtime, pos: Pos, kind: str, what: str, cir: Any, to: Any,
     if cir is not None:
         _check_point(cir, pos, what)
     tw, ww = _motion_tool_wobj(ctx, tool, wobj)
-    times = ctx.call_controller(
+    # The trigger outputs are written (and served) before any TRAP that fell due during the
+    # move runs: apply_triggers serves the world at the end.
+    times = ctx.call_controller_unserved(
         pos, ctx.controller.trigg_move, kind, robtarget_obj(to), _speed(ctx, speed, ABSENT),
         _zone(ctx, zone, ABSENT), tw, ww,
         cir_point=robtarget_obj(cir) if cir is not None else None, time=_time(t),
@@ -688,8 +690,7 @@ def _triggc(ctx: Runtime, pos: Pos, conc: Any, cir: Any, to: Any, id_: Any, spee
 
 def _move_do(ctx: Runtime, pos: Pos, kind: str, what: str, cir: Any, to: Any, speed: Any,
              t: Any, zone: Any, tool: Any, wobj: Any, sig: str, value: float) -> None:
-    if value not in (0.0, 1.0):
-        raise rt_error("ERR_ARGVALERR", f"{what}: a digital value is 0 or 1", pos)
+    _digital(value, what, pos)
     name = ctx.world.signal(sig, pos).name
     # RAPID reference, MoveLDO: the output is set at the stop point, or in the middle of the
     # corner path of a fly-by point; here at the end of the programmed segment (distance 0).

@@ -20,7 +20,7 @@ from importlib import resources
 from typing import Any
 
 from . import rtypes as T  # noqa: N812
-from .values import ERROR_BY_NUMBER, ERROR_NUMBERS, f32
+from .values import error_number, f32
 
 __all__ = ["CATALOGUE_DATA", "SIGNATURES", "CatParam", "Signature", "load"]
 
@@ -152,10 +152,7 @@ def load(text: str) -> None:
             CATALOGUE_DATA[name] = (t, _value(t, value, lineno))
         elif word == "ERRNUM":
             for name in rest.split():
-                if name not in ERROR_NUMBERS:
-                    num = 1001 + len(ERROR_NUMBERS)
-                    ERROR_NUMBERS[name] = num
-                    ERROR_BY_NUMBER[num] = name
+                error_number(name)
         elif word in ("PROC", "FUNC"):
             rtype = None
             if word == "FUNC":

@@ -18,7 +18,7 @@ from . import nodes as n
 from . import rtypes as T  # noqa: N812
 from .catalogue import CATALOGUE_DATA
 from .controller import Controller, RecordingController
-from .errors import Pos, RapidError, RapidSemanticError
+from .errors import Pos, RapidError, RapidRuntimeError, RapidSemanticError
 from .rules import require_assignable, require_numeric
 from .runtime import (
     DEFAULT_STEP_BUDGET,
@@ -417,5 +417,10 @@ class Program(StmtCompiler):
         self.G[slot] = float(intno)
         try:
             self.invoke(trap, [])
+        except RapidRuntimeError as err:
+            # RAPID hands an error a TRAP does not handle to the system, never to the ERROR
+            # handler of the routine it interrupted: the program stops with it.
+            raise RapidError(f"{err.message} (in TRAP {trap.name}, not handled there)",
+                             err.pos) from None
         finally:
             self.G[slot] = saved

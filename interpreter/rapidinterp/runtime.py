@@ -19,7 +19,7 @@ from . import nodes as n
 from . import rtypes as T  # noqa: N812
 from .controller import Controller
 from .errors import ControllerError, Pos, RapidRuntimeError, StepBudgetExceeded
-from .values import ERROR_BY_NUMBER, ERROR_NUMBERS
+from .values import ERROR_NUMBERS, error_number
 from .world import World
 
 Fn = Callable[[list[Any]], Any]
@@ -193,19 +193,21 @@ class Runtime:
         self.events.append((level, header, lines, pos))
 
     def call_controller(self, at: Pos, fn: Callable[..., Any], *args: Any, **kw: Any) -> Any:
-        """Call the controller, turning its ControllerError into a RAPID error at ``at``."""
-        try:
-            r = fn(*args, **kw)
-        except ControllerError as exc:
-            num = ERROR_NUMBERS.get(exc.errname)
-            if num is None:
-                num = len(ERROR_NUMBERS) + 1001
-                ERROR_NUMBERS[exc.errname] = num
-                ERROR_BY_NUMBER[num] = exc.errname
-            raise RapidRuntimeError(exc.message, at, exc.errname, num) from None
-        # Time has passed: due inputs and interrupts are served before the next instruction.
+        """Call the controller (:meth:`call_controller_unserved`), then serve the inputs and
+        interrupts that fell due while time passed, before the next instruction."""
+        r = self.call_controller_unserved(at, fn, *args, **kw)
         self.world.service()
         return r
+
+    def call_controller_unserved(self, at: Pos, fn: Callable[..., Any], *args: Any,
+                                 **kw: Any) -> Any:
+        """Call the controller, turning its ControllerError into a RAPID error at ``at``; what
+        fell due is not served yet (a trigger move first applies its trigger outputs)."""
+        try:
+            return fn(*args, **kw)
+        except ControllerError as exc:
+            raise RapidRuntimeError(exc.message, at, exc.errname,
+                                    error_number(exc.errname)) from None
 
     def _run_trap(self, intno: int) -> None:
         trap = self.world.ints.traps.get(intno)

@@ -160,3 +160,15 @@ ERROR_NAMES: tuple[str, ...] = (
 )
 ERROR_NUMBERS: dict[str, int] = {name: 1001 + i for i, name in enumerate(ERROR_NAMES)}
 ERROR_BY_NUMBER: dict[int, str] = {v: k for k, v in ERROR_NUMBERS.items()}
+
+
+def error_number(name: str) -> int:
+    """The number ``ERRNO`` holds for error constant ``name``; a name the interpreter has not
+    numbered yet (a RobotWare constant from the catalogue, a controller's error) gets the next
+    free one, from 1001."""
+    num = ERROR_NUMBERS.get(name)
+    if num is None:
+        num = 1001 + len(ERROR_NUMBERS)
+        ERROR_NUMBERS[name] = num
+        ERROR_BY_NUMBER[num] = name
+    return num

@@ -173,11 +173,9 @@ class World:
             if nxt is None or nxt >= end:
                 break
             call(pos, self.controller.wait_time, nxt - self.controller.now, pos)
-            self.service()
         rest = end - self.controller.now
         if rest > 0 or seconds == 0:
             call(pos, self.controller.wait_time, max(rest, 0.0), pos)
-        self.service()
 
     def wait(self, cond: Callable[[], bool], what: str, pos: Pos, call: Callable[..., Any],
              max_time: float | None, poll: float = DEFAULT_POLL) -> bool:

@@ -228,6 +228,30 @@ def test_triggio_triggequip_triggint_fire_at_their_positions() -> None:
     assert res.controller.names() == ["MoveL", "MoveL"]
 
 
+def test_a_trap_due_during_a_trigger_move_sees_its_trigger_outputs() -> None:
+    # TriggL to p300 takes 3 s (300 mm at v100); doGun is set at its start, the timer's TRAP
+    # falls due at 1 s, during the move: it runs after the move and must see doGun = 1.
+    decls = ("VAR triggdata a;\nVAR intnum i;\n"
+             'TRAP tick\n  TPWrite "gun " \\Num:=DOutput(doGun);\nENDTRAP')
+    body = ("CONNECT i WITH tick;\nITimer \\Single, 1, i;\n"
+            "TriggIO a, 0 \\Start \\DOp:=doGun, 1;\n"
+            f"TriggL {P300}, v100, a, fine, tool0;")
+    _, res = run(body, decls, io=IOSetup(SIGS))
+    assert history(res, "doGun") == [(0.0, 1.0)]
+    assert res.lines == ["gun 1"]
+
+
+def test_an_error_in_a_trap_is_not_caught_by_the_interrupted_routine() -> None:
+    decls = ("VAR intnum i;\nVAR num z;\nVAR num k;\n"
+             "TRAP bad\n  k := 1 / z;\nENDTRAP")
+    body = ("CONNECT i WITH bad;\nITimer \\Single, 1, i;\nWaitTime 2;\n"
+            'TPWrite "after";\nERROR\n  TPWrite "caught";\n  TRYNEXT;')
+    with pytest.raises(RapidError) as e:
+        run(body, decls)
+    assert not isinstance(e.value, RapidRuntimeError)
+    assert "in TRAP bad, not handled there" in e.value.message
+
+
 def test_undefined_triggdata_and_moveldo() -> None:
     with pytest.raises(RapidRuntimeError, match="has not been defined by TriggIO"):
         run(f"TriggL {P100}, v100, a, fine, tool0;", decls="VAR triggdata a;")
