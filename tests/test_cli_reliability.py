@@ -216,3 +216,33 @@ def test_regenerating_into_a_directory_removes_stale_split_modules(
         "SidePanel_1.mod", "SidePanel_2.mod", "SidePanel_3.mod", "SidePanel_9.mod"]
     printed = capsys.readouterr().out
     assert "removed" in printed and "SidePanel_4.mod" in printed and "SidePanel_5.mod" in printed
+
+
+def test_a_model_split_into_segments_is_judged_on_each_targets_segment() -> None:
+    """Segment 0's domain covers only part of the path, segment 1 the rest: the model is usable
+    when every target lies in some segment, as generate programs it (issue 11 segments)."""
+    import dataclasses
+
+    from rapidgen.fit.modelfile import Segment
+    from rapidgen.fit.pathfit import fit_model
+    from rapidgen.rapid import codegen
+    from rapidgen.rapid.usable import unusable_reasons
+    from rapidgen.robot.spec import load_robot
+    from rapidgen.robot.tooldata import read_tool_argument
+
+    path = load_path(SIDE_CSV)
+    robot = load_robot()
+    out = fit_model(path, read_tool_argument(str(EXAMPLES / "my_gun.tooldata")), robot,
+                    samples=400, seed=3, progress=False)
+    model = out.model
+    s = codegen.task_coordinates(model, path.matrices())
+    cut = float(np.median(s[:, 0]))
+    lo_max = model.domain_max.copy()
+    lo_max[0] = cut
+    rest = Segment(model.domain_min.copy(), model.domain_max.copy(), model.normalisation,
+                   model.terms, model.coefs.copy(), {})
+    split = copy.deepcopy(out)
+    split.model = dataclasses.replace(model, domain_max=lo_max, extra_segments=[rest])
+    assert np.any(s[:, 0] > cut + 1e-6)  # some targets lie outside segment 0 alone
+    base = [r for r in unusable_reasons(out, path, robot) if "RMS" not in r]
+    assert [r for r in unusable_reasons(split, path, robot) if "RMS" not in r] == base == []

@@ -4,7 +4,7 @@ A model is *unusable* (fit exits non-zero unless ``--force``) when any of these 
 
 - ``generate`` would refuse the path it was fitted on: a target outside the domain, or no
   in-range arm configuration continuing the previous target with the fitted phi
-  (:func:`~rapidgen.rapid.codegen.rewrite_poses`,
+  (:func:`~rapidgen.rapid.codegen.program_poses`,
   :func:`~rapidgen.rapid.codegen.plan_configurations`);
 - the fit's phi puts an axis out of range at a path point;
 - the fit keeps on average less than :data:`MIN_MEAN_W_RATIO` of the criterion W the optimum
@@ -51,10 +51,9 @@ def unusable_reasons(out: Any, path: TaskPath, robot: Robot) -> list[str]:
     if not bad:
         try:
             tool = parse_tooldata(model.tooldata)
-            T_new, _ = codegen.rewrite_poses(model, path.matrices())
-            cfx = model.branch.get("cfx")
-            codegen.plan_configurations(robot, T_new, tool.tframe,
-                                        int(cfx) if isinstance(cfx, int) else None)
+            # The poses generate itself would program: each target on its own segment.
+            T_new, _, cfx = codegen.program_poses(model, path, False, robot)
+            codegen.plan_configurations(robot, T_new, tool.tframe, cfx)
         except UserError as exc:
             reasons.append(f"'rapidgen generate' would refuse the path: {exc.message}")
     return reasons
