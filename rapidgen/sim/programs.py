@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -17,13 +18,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rapidgen.errors import SourcePos, UserError
+from rapidgen.sim.controller import DEFAULT_PERIOD
+from rapidgen.sim.controller import LOG_COLUMNS as CONTROLLER_LOG_COLUMNS
 
 FloatArray = NDArray[np.float64]
 
-#: The joint log's columns (DESIGN.md, Interfaces): t (s), j1..j6 (deg), x y z (mm), q1..q4,
-#: manipulability (m^3).
-LOG_COLUMNS = ("t", "j1", "j2", "j3", "j4", "j5", "j6", "x", "y", "z", "q1", "q2", "q3", "q4",
-               "manipulability")
+#: The joint log's columns a reader needs (DESIGN.md, Interfaces): t (s), j1..j6 (deg), x y z
+#: (mm), q1..q4, manipulability (m^3); the controller's later columns (tcp_speed, limit,
+#: signals) are optional, so a log of an earlier rapidgen still reads.
+LOG_COLUMNS = CONTROLLER_LOG_COLUMNS[:CONTROLLER_LOG_COLUMNS.index("manipulability") + 1]
 
 
 def read_joint_log(file: Path) -> dict[str, FloatArray]:
@@ -137,7 +140,8 @@ def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms:
         raise UserError(f"--speed {speed_mm_s:g} mm/s is out of range: give 1 to 7000 mm/s")
     check_output_dir(out_dir)
     if log_file is not None:
-        read_joint_log(Path(log_file))  # a bad log is refused before the simulation runs
+        # A bad log is refused before the simulation runs; its columns are used below.
+        log_columns = read_joint_log(Path(log_file))
     spray = None
     user_mesh = None
     if fast_mm_s is not None:
@@ -170,7 +174,7 @@ def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms:
     files = sim_mod.simulation_files(sim)
     with staging_dir(out_dir) as tmp:
         if log_file is not None:
-            executed = sim_mod.compare_executed(sim, read_joint_log(Path(log_file)))
+            executed = sim_mod.compare_executed(sim, log_columns)
         elif execute:
             from rapidgen.sim.programs import execute_program
 
@@ -189,8 +193,9 @@ def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms:
         extra_rows: list[tuple[str, str]] = []
         extra_files: list[str] = []
         if fast_mm_s is not None:
-            extra_rows, extra_files = _cycle_and_film(model, robot, path, path_file is None,
-                                                      tmp, fast_mm_s, user_mesh, spray)
+            extra_rows, extra_files = _cycle_and_film(model, robot, sim.targets, path,
+                                                      path_file is None, tmp, fast_mm_s,
+                                                      user_mesh, spray)
         written = sorted([*files, *program_files, "summary.json", *extra_files,
                           *(p.name for p in plots.values())])
     return {"summary": sim.summary, "rows": sim_mod.summary_rows(sim) + extra_rows,
@@ -198,19 +203,17 @@ def run_simulation(model_file: str, path_file: str | None, out_dir: Path, dt_ms:
             "files": [out_dir / n for n in written], "simulation": sim}
 
 
-def _cycle_and_film(model: object, robot: object, path: object, door: bool, out: Path,
-                    fast_mm_s: float, user_mesh: object, spray: object
-                    ) -> tuple[list[tuple[str, str]], list[str]]:
-    """Per-strategy cycle figures and, with a ``spray`` model (:class:`film.Gun`), the paint
-    film on ``user_mesh`` (else the door's or a surface through the path) into ``out``: rows
-    for the terminal and the files written."""
-    from rapidgen.fit.strategies import strategy_targets
+def _cycle_and_film(model: object, robot: object, strategies: Mapping[str, object],
+                    path: object, door: bool, out: Path, fast_mm_s: float, user_mesh: object,
+                    spray: object) -> tuple[list[tuple[str, str]], list[str]]:
+    """Per-strategy cycle figures of ``strategies`` (the simulation's targets) and, with a
+    ``spray`` model (:class:`film.Gun`), the paint film on ``user_mesh`` (else the door's or a
+    surface through the path) into ``out``: rows for the terminal and the files written."""
     from rapidgen.robot.tooldata import parse_tooldata
     from rapidgen.sim import cycle
     from rapidgen.sim import film as film_mod
     from rapidgen.sim.plots import plot_film
 
-    strategies = strategy_targets(model, path, robot=robot)  # type: ignore[arg-type]
     tool_T = parse_tooldata(model.tooldata, source="model tooldata").tframe  # type: ignore[attr-defined]
     figs = cycle.cycle_table(strategies.values(), tool_T, robot,  # type: ignore[arg-type]
                              [PROGRAM_SPEED, fast_mm_s])
@@ -231,7 +234,7 @@ def _cycle_and_film(model: object, robot: object, path: object, door: bool, out:
         for f, rec in zip(figs, records, strict=True):
             if f.log is None:
                 continue
-            thick = film_mod.film_thickness(gun, mesh, f.log.xyz, f.log.quat, 0.004)
+            thick = film_mod.film_thickness(gun, mesh, f.log.xyz, f.log.quat, DEFAULT_PERIOD)
             mask = film_mod.painted(mesh, f.log.xyz, gun)
             ff = film_mod.film_figures(thick, mesh, mask)
             rec["film"] = {"mean_um": ff.mean, "spread": ff.spread, "p5_um": ff.p5,

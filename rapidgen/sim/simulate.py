@@ -39,6 +39,7 @@ import io
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -50,6 +51,9 @@ from rapidgen.fit.task import Task
 from rapidgen.paths.taskpath import TaskPath
 from rapidgen.robot.rotations import matrix_from_quaternion, quaternion_slerp, transform
 from rapidgen.robot.spec import Robot
+
+if TYPE_CHECKING:
+    from rapidgen.fit.strategies import StrategyTargets
 
 FloatArray = NDArray[np.float64]
 
@@ -113,6 +117,9 @@ class Simulation:
     model: Model
     robot: Robot
     summary: dict[str, float | str] = field(default_factory=dict)
+    #: Every strategy at the path's targets (:func:`rapidgen.fit.strategies.strategy_targets`):
+    #: what the simulation was sampled from, and what the cycle runs program.
+    targets: dict[str, StrategyTargets] = field(default_factory=dict)
 
     def ratio(self, name: str, ref: str = "reference") -> FloatArray:
         """U(name) / U(ref) at every sample (NaN where either is infeasible)."""
@@ -284,7 +291,7 @@ def simulate(model: Model, robot: Robot, path: TaskPath, dt: float = DEFAULT_DT,
         "global_max": _strategy("global_max", task, t, s, phi_glob, cfx),
     }
     sim = Simulation(t=t, p=p, R=R, s=s, in_domain=in_domain, results=results, model=model,
-                     robot=robot)
+                     robot=robot, targets=targets)
     sim.summary = summarise(sim)
     return sim
 
@@ -393,16 +400,19 @@ def strategy_csv(sim: Simulation, name: str) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CSV_COLUMNS)
     deg = np.degrees
+    qdot_norm = r.qdot_norm  # a property over every sample: once, not once per row
+
+    def num(v: float, fmt: str) -> str:
+        return fmt.format(v) if math.isfinite(v) else "nan"
+
     for i in range(sim.t.size):
-        def num(v: float, fmt: str) -> str:
-            return fmt.format(v) if math.isfinite(v) else "nan"
         row = [f"{sim.t[i]:.4f}"]
         row += [f"{1000 * c:.4f}" for c in sim.p[i]]
         row += [f"{deg(sim.s[i, 3]):.5f}", f"{deg(sim.s[i, 4]):.5f}", f"{deg(r.phi[i]):.5f}"]
         row += [num(float(deg(c)), "{:.5f}") for c in r.q[i]]
         row += ["1" if r.feasible[i] else "0", num(float(r.U[i]), "{:.8g}"),
                 num(float(ratio[i]), "{:.6f}"), num(float(ratio_fam[i]), "{:.6f}"),
-                num(float(deg(r.qdot_norm[i])), "{:.4f}")]
+                num(float(deg(qdot_norm[i])), "{:.4f}")]
         w.writerow(row)
     return buf.getvalue()
 
