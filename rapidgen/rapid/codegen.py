@@ -106,7 +106,15 @@ from rapidgen.robot.rotations import (
     quaternion_from_matrix,
 )
 from rapidgen.robot.spec import Robot, load_robot
-from rapidgen.robot.tooldata import ToolData, WObjData, parse_tooldata, parse_wobjdata
+from rapidgen.robot.tooldata import (
+    SAME_TOOL_DEG,
+    SAME_TOOL_MM,
+    ToolData,
+    WObjData,
+    parse_tooldata,
+    parse_wobjdata,
+    tool_difference,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -124,8 +132,8 @@ PREDEFINED_ZONES = ("fine", "z0", "z1", "z5", "z10", "z15", "z20", "z30", "z40",
 DEFAULT_ERRNO = 71
 
 #: Tolerances of RedTarget's tool check: the TCP may differ from the model's by this much.
-TOOL_TOL_MM = 1.0
-TOOL_TOL_DEG = 0.5
+TOOL_TOL_MM = SAME_TOOL_MM
+TOOL_TOL_DEG = SAME_TOOL_DEG
 
 #: Below this ratio sin(theta/2) / cos(theta/2) (or the reverse) psi and phi are not separable.
 ZYZ_EPS = 1e-7
@@ -726,10 +734,7 @@ def render_program(model: Model, path: TaskPath, source: str = "<model>",
     wobj = _parse_wobj(model, source)
     if opts.tooldata is not None:
         own = parse_tooldata(opts.tooldata, source=f"tool {opts.tool_name}")
-        d = float(np.linalg.norm(own.tframe[:3, 3] - tool.tframe[:3, 3])) * 1000.0
-        cosang = abs(float(np.dot(quaternion_from_matrix(own.tframe[:3, :3]),
-                                  quaternion_from_matrix(tool.tframe[:3, :3]))))
-        ang = math.degrees(2 * math.acos(min(1.0, cosang)))
+        d, ang = tool_difference(own, tool)
         if d > TOOL_TOL_MM or ang > TOOL_TOL_DEG:
             raise UserError(f"the path's tool {opts.tool_name} is not the tool the model was "
                             f"fitted for (TCP {d:.1f} mm, {ang:.1f} deg apart): fit the model "

@@ -44,6 +44,7 @@ compact spray gun with its hoses; it does not enter the kinematics.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 
@@ -51,7 +52,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rapidgen.errors import SourcePos, UserError
-from rapidgen.robot.rotations import matrix_from_quaternion, transform
+from rapidgen.robot.rotations import (
+    matrix_from_quaternion,
+    quaternion_angle,
+    quaternion_from_matrix,
+    transform,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -371,3 +377,18 @@ def parse_tool_file(text: str, source: str) -> ToolData:
     end = text.find(";", start)
     chunk = text[decl_start:end if end >= 0 else len(text)]
     return parse_tooldata(chunk, source=source, line=line, column=1)
+
+
+#: Two tools within this much of each other are the same tool (mm, deg): the tolerances
+#: RedTarget applies on the controller, and what the commands accept between a model's tool
+#: and a module's.
+SAME_TOOL_MM = 1.0
+SAME_TOOL_DEG = 0.5
+
+
+def tool_difference(a: ToolData, b: ToolData) -> tuple[float, float]:
+    """(TCP distance mm, rotation deg) between two tools' frames."""
+    d = float(np.linalg.norm(a.tframe[:3, 3] - b.tframe[:3, 3])) * 1000.0
+    ang = math.degrees(float(quaternion_angle(quaternion_from_matrix(a.tframe[:3, :3]),
+                                              quaternion_from_matrix(b.tframe[:3, :3]))))
+    return d, ang

@@ -29,8 +29,8 @@ from rapidgen.paths.painting import PaintSelection
 from rapidgen.paths.rapidmodule import read_program
 from rapidgen.rapid.roundtrip import RoundTrip, rewrite_program
 from rapidgen.robot.spec import load_robot
-from rapidgen.robot.tooldata import ToolData
-from rapidgen.sim.painting import painting_moves, program_tool, resolve_tool, same_tool
+from rapidgen.robot.tooldata import SAME_TOOL_DEG, SAME_TOOL_MM, ToolData, tool_difference
+from rapidgen.sim.painting import painting_moves, program_tool, resolve_tool
 
 
 @dataclass
@@ -109,9 +109,9 @@ def optimize_program(files: list[str], out_dir: str, *, model_file: str | None =
         model = load_model(model_file)
         from rapidgen.robot.tooldata import parse_tooldata
 
-        d, ang = same_tool(parse_tooldata(model.tooldata, source=f"{model_file}: tooldata"),
+        d, ang = tool_difference(parse_tooldata(model.tooldata, source=f"{model_file}: tooldata"),
                            the_tool)
-        if d > 1.0 or ang > 0.5:
+        if d > SAME_TOOL_MM or ang > SAME_TOOL_DEG:
             raise UserError(f"the model was fitted for another tool than {own[0]} (TCP "
                             f"{d:.1f} mm, {ang:.1f} deg apart): fit it for this program",
                             SourcePos(model_file))

@@ -18,21 +18,17 @@ modules), :func:`resolve_tool` checks it against a ``--tool`` option.
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
-
 from rapidgen.errors import SourcePos, UserError
 from rapidgen.paths.painting import PaintSelection, io_statements, select_all, select_by_names
 from rapidgen.paths.rapidmodule import Move, Program
 from rapidgen.paths.taskpath import TaskPath
-from rapidgen.robot.rotations import quaternion_angle, quaternion_from_matrix
-from rapidgen.robot.tooldata import ToolData, parse_tooldata
-
-#: A ``--tool`` within this much of the module's own tool is the same tool (mm, deg): the
-#: tolerances RedTarget applies on the controller.
-SAME_TOOL_MM = 1.0
-SAME_TOOL_DEG = 0.5
+from rapidgen.robot.tooldata import (
+    SAME_TOOL_DEG,
+    SAME_TOOL_MM,
+    ToolData,
+    parse_tooldata,
+    tool_difference,
+)
 
 
 def painting_moves(program: Program, paint_from: list[str] | None = None,
@@ -111,14 +107,6 @@ def program_tool(program: Program, moves: list[Move]) -> tuple[str, ToolData] | 
     return name, tool
 
 
-def same_tool(a: ToolData, b: ToolData) -> tuple[float, float]:
-    """(TCP distance mm, rotation deg) between two tools' frames."""
-    d = float(np.linalg.norm(a.tframe[:3, 3] - b.tframe[:3, 3])) * 1000.0
-    ang = math.degrees(float(quaternion_angle(quaternion_from_matrix(a.tframe[:3, :3]),
-                                              quaternion_from_matrix(b.tframe[:3, :3]))))
-    return d, ang
-
-
 def resolve_tool(own: tuple[str, ToolData] | None, given: ToolData | None,
                  force: bool, source: str) -> tuple[ToolData, str]:
     """The tool to fit and what to say about it. The module's own tool wins; a ``--tool`` that
@@ -133,7 +121,7 @@ def resolve_tool(own: tuple[str, ToolData] | None, given: ToolData | None,
     name, tool = own
     if given is None:
         return tool, f"{name}, the tool the program's painting moves use"
-    d, ang = same_tool(tool, given)
+    d, ang = tool_difference(tool, given)
     if d <= SAME_TOOL_MM and ang <= SAME_TOOL_DEG:
         return tool, f"{name}, the tool the program's painting moves use (--tool agrees)"
     if not force:
