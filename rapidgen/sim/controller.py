@@ -636,14 +636,14 @@ class IRB140Controller(Controller):
             return
         if viol is not None:
             i, j, value, excess = viol
-            why, errname = self._range_message(j, value, excess), "ERR_ROBLIMIT"
+            why = self._range_message(j, value, excess)
         else:
             assert sing is not None
             i, why = sing
-            errname = "ERR_ROBLIMIT"
         rec = recs[int(plan.grid_seg[k[i]])]
-        raise CornerError(errname, f"the corner path at the zone of {rec.kind} at {rec.pos}: "
-                                   f"{why}", rec.pos)
+        raise CornerError("ERR_ROBLIMIT",
+                          f"the corner path at the zone of {rec.kind} at {rec.pos}: {why}",
+                          rec.pos)
 
     def _flush(self) -> None:
         """Plan and execute the queued chain (:mod:`rapidgen.sim.motion`): split at corners
@@ -682,10 +682,10 @@ class IRB140Controller(Controller):
                 end = n * self.period if i == b - a - 1 else float(plan.t_corner[i + 1])
                 rec.duration = end - float(plan.t_corner[i])
                 rec.steps = int(last[i] - first[i])
-                codes = plan.limit[first[i]:last[i]]
                 # What held the speed for most of the segment (the programmed speed if none).
-                if codes.size and int(np.bincount(codes).argmax()) > 0:
-                    rec.limited_by = motion.limit_name(int(np.bincount(codes).argmax()))
+                held = motion.dominant_limit(plan.limit[first[i]:last[i]])
+                if held > 0:
+                    rec.limited_by = motion.limit_name(held)
             self._commit(plan.q, tool_idx, plan.tcp_speed, plan.limit)
             if n:
                 # The end of a chain is the target itself (its validated joints).
@@ -1024,8 +1024,9 @@ class IRB140Controller(Controller):
             plan = motion.plan_joint_move(self.robot, self.q, q_goal, t_prog, Tt, self.limits,
                                           self.period)
             n = plan.q.shape[0]
-            if n and int(np.bincount(plan.limit).argmax()) > 0:
-                limited = motion.limit_name(int(np.bincount(plan.limit).argmax()))
+            held = motion.dominant_limit(plan.limit)
+            if held > 0:
+                limited = motion.limit_name(held)
             self._commit(plan.q, tool_idx, plan.tcp_speed, plan.limit)
         self.q = q_goal.copy()
         self._pose = None

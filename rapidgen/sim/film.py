@@ -46,7 +46,6 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from rapidgen.errors import SourcePos, UserError
-from rapidgen.fileio import atomic_write_text
 from rapidgen.robot.rotations import matrix_from_quaternion
 
 FloatArray = NDArray[np.float64]
@@ -345,11 +344,6 @@ def _power(x: NDArray[np.float32], e: float) -> None:
         x *= base
 
 
-def _face_area(mesh: Mesh) -> float:
-    _, area = mesh.normals_areas()
-    return float(np.median(area)) if area.size else 0.0
-
-
 @dataclass
 class FilmFigures:
     """Film statistics over the painted area (module docstring): ``mean`` (um), ``spread``
@@ -400,9 +394,3 @@ def film_csv(mesh: Mesh, film: FloatArray, mask: NDArray[np.bool_]) -> str:
     row = ",".join(["%.3f"] * 5 + ["%.4f", "%d"])
     body = "\n".join([row] * data.shape[0]) % tuple(data.ravel()) if data.shape[0] else ""
     return "x,y,z,u,v,film_um,painted\n" + body + "\n"
-
-
-def write_film_csv(path: str | Path, mesh: Mesh, film: FloatArray,
-                   mask: NDArray[np.bool_]) -> None:
-    """:func:`film_csv` written atomically."""
-    atomic_write_text(path, film_csv(mesh, film, mask))

@@ -90,6 +90,11 @@ def limit_name(code: int) -> str:
     return LIMIT_NAMES[int(code)]
 
 
+def dominant_limit(codes: NDArray[np.int64]) -> int:
+    """The ``limit`` code that holds most of the steps ``codes`` (0, none, when empty)."""
+    return int(np.bincount(codes).argmax()) if codes.size else 0
+
+
 @dataclass(frozen=True)
 class Limits:
     """What bounds the motion: ``qd_max`` (rad/s), ``qdd_max`` (rad/s^2) per axis,
