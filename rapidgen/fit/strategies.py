@@ -17,7 +17,6 @@ Units: poses in m (base frame), joints in deg at the boundary (``q_deg``), rad i
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -176,4 +175,3 @@ def rotation_with_phi(task: Task, s: FloatArray, phi: FloatArray) -> FloatArray:
     return np.asarray(task.task_R @ matrix_from_zyz(e), dtype=float)
 
 
-_ = math
