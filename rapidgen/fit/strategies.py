@@ -173,5 +173,3 @@ def rotation_with_phi(task: Task, s: FloatArray, phi: FloatArray) -> FloatArray:
     """R[N, 3, 3] of s[N, 5] with rotation phi[N] (rad) about the spray axis (base frame)."""
     e = np.stack([s[:, 3], s[:, 4], phi], axis=-1)
     return np.asarray(task.task_R @ matrix_from_zyz(e), dtype=float)
-
-
