@@ -249,3 +249,18 @@ def test_meshes_from_a_path_and_from_an_stl_file(tmp_path: object) -> None:
 
     with pytest.raises(UserError):
         film.load_mesh(bad)
+
+
+
+def test_blend_speed_takes_the_bound_of_the_segment_that_has_one() -> None:
+    """A blend between a move that does not reorient (v_ori inf: no bound) and one that does
+    keeps the turning move's bound over the whole window, ends included, and never NaN."""
+    from rapidgen.controller.motion import blend_speed
+
+    w = np.array([0.0, 0.25, 0.5, 1.0])
+    inf = np.full(4, np.inf)
+    turn = np.full(4, 0.35)
+    assert np.array_equal(blend_speed(inf, turn, w), turn)
+    assert np.array_equal(blend_speed(turn, inf, w), turn)
+    assert np.all(np.isposinf(blend_speed(inf, inf, w)))
+    assert np.allclose(blend_speed(np.full(4, 1.0), np.full(4, 3.0), w), 1.0 + 2.0 * w)

@@ -346,13 +346,24 @@ class Chain:
         hi = np.maximum(self.tb[c], self.tob[c])
         w = np.clip((tau[k] - lo) / (hi - lo), 0.0, 1.0)
         vt = (1 - w) * self.v_tcp[c] + w * self.v_tcp[c + 1]
-        vo = (1 - w) * self.v_ori[c] + w * self.v_ori[c + 1]
+        vo = blend_speed(self.v_ori[c], self.v_ori[c + 1], w)
         sp = np.linalg.norm(dP[k], axis=1)
         with np.errstate(invalid="ignore", divide="ignore"):
             r1 = np.where(vt > 0, sp / vt, 0.0)
             r2 = np.where(np.isfinite(vo) & (vo > 0), om[k] / vo, 0.0)
         rho[k] = np.maximum(np.maximum(r1, r2), 1e-6)
         return rho
+
+
+def blend_speed(va: FloatArray, vb: FloatArray, w: FloatArray) -> FloatArray:
+    """A speed bound interpolated across a blend window, ``w`` 0 at its start (bound ``va``)
+    to 1 at its end (``vb``). inf (a segment that does not reorient) sets no bound of its own:
+    the window takes the other segment's. Interpolating against inf gave 0 * inf = NaN at the
+    window's ends and dropped the other segment's bound inside it."""
+    a = np.where(np.isfinite(va), va, vb)
+    b = np.where(np.isfinite(vb), vb, va)
+    with np.errstate(invalid="ignore"):
+        return np.asarray(np.where(np.isfinite(a), (1 - w) * a + w * b, np.inf), dtype=float)
 
 
 def _refine_ends(g: FloatArray) -> FloatArray:
