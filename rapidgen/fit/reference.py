@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from rapidgen.fit.refine import REFINE_STEP
 from rapidgen.fit.task import DEFAULT_MARGIN, Task
 
 FloatArray = NDArray[np.float64]
@@ -413,6 +414,32 @@ def _joint_diff(d: NDArray[Any]) -> NDArray[Any]:
     return out
 
 
+def edge_cost(dq: NDArray[np.float32], slack: NDArray[np.float32], dt: NDArray[np.float32],
+              qd: FloatArray, qdot_cap: float | None, stage: int) -> NDArray[np.float32]:
+    """The reference's rule for one step between neighbouring points (the coarse ladder and
+    its refinement, :mod:`rapidgen.fit.refine`, both use it): cost of edges with joint motion
+    dq[..., 6] (rad, :func:`_joint_diff`), the grid's slack[..., 6] (rad) and dt[...] (s,
+    broadcast against dq[..., 0]). 0 within the rules, a penalty, inf not allowed. Stage 1:
+    every axis within its speed ``qd[6]`` (rad/s) plus the slack; stage 2: beyond that at
+    ``SPEED_PENALTY`` times the excess, up to a quarter turn per axis. Given ``qdot_cap``
+    (rad/s), a step above the joint-speed-norm cap costs ``CAP_PENALTY`` times its ratio."""
+    lim = qd.astype(np.float32) * dt[..., None]
+    cost = np.zeros(dq.shape[:-1], dtype=np.float32)
+    if stage < 2:
+        cost[~np.all(dq <= lim + slack, axis=-1)] = np.inf
+    else:
+        excess = np.max((dq - slack) / lim, axis=-1) - 1.0
+        cost += np.where(excess > 0, np.float32(SPEED_PENALTY) * (1 + excess), 0)
+        cost[~np.all(dq <= np.float32(np.pi / 2) + slack, axis=-1)] = np.inf
+    if qdot_cap is not None:
+        # No grid slack here: the cap is the baseline's own peak, which a program
+        # should not exceed at all; where the route must, it pays for every step.
+        norm = np.sqrt(np.einsum("...a,...a->...", dq, dq))
+        allow = np.float32(qdot_cap) * dt
+        cost += np.where(norm > allow, np.float32(CAP_PENALTY) * (norm / allow), 0)
+    return cost
+
+
 class _Nodes:
     """Node costs and joints of a path, computed chunk by chunk as the ladder advances."""
 
@@ -475,7 +502,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                    margin: float = HARD_MARGIN, qdot_cap: float | None = None,
                    branches: tuple[int, ...] = tuple(range(8)),
                    smooth_length: float = SMOOTH_LENGTH, _probe: bool = False,
-                   ease: bool = True) -> PathReference:
+                   ease: bool = True, refine_step: float | None = REFINE_STEP
+                   ) -> PathReference:
     """The best smooth phi along the path s[N, 5] (m, rad) on every IK branch; the best branch.
 
     ``dt[N - 1]`` (s): the time between neighbouring points at the programmed TCP speed. Nodes
@@ -547,21 +575,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             dq = np.abs(_joint_diff(qb[:, :, :, None, :] - qa[:, :, src, :]))  # [m, b, G, K, 6]
             slack = SLACK * np.fmax(grid, np.roll(grid, 1, axis=2))[:, :, src, :]
             d = dt[lo:hi].astype(np.float32)[:, None, None, None]
-            lim = qd.astype(np.float32)[None, None, None, None, :] * d[..., None]
-            cost = np.zeros(dq.shape[:-1], dtype=np.float32)
-            if stage < 2:
-                cost[~np.all(dq <= lim + slack, axis=-1)] = np.inf
-            else:
-                excess = np.max((dq - slack) / lim, axis=-1) - 1.0
-                cost += np.where(excess > 0, np.float32(SPEED_PENALTY) * (1 + excess), 0)
-                cost[~np.all(dq <= np.float32(np.pi / 2) + slack, axis=-1)] = np.inf
-            if qdot_cap is not None:
-                # No grid slack here: the cap is the baseline's own peak, which a program
-                # should not exceed at all; where the route must, it pays for every step.
-                norm = np.sqrt(np.einsum("mbgka,mbgka->mbgk", dq, dq))
-                allow = np.float32(qdot_cap) * d
-                cost += np.where(norm > allow, np.float32(CAP_PENALTY) * (norm / allow), 0)
-            out[:, alive] = cost
+            out[:, alive] = edge_cost(dq, slack, d, qd, qdot_cap, stage)
             return out
 
         def edges(i: int) -> NDArray[np.float32]:
@@ -604,8 +618,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # nothing more, so it is still found): first steps of phi up to STAGE2_WIDEN times what
     # the axis speeds allow (a path that needs a faster turn needs it at few steps, seldom much
     # faster), then any.
+    stage = 1
     if not np.any(np.isfinite(res.total)):
-        res = run_live(STAGE2_WIDEN)
+        res, stage = run_live(STAGE2_WIDEN), 2
     if not np.any(np.isfinite(res.total)):
         res = run_live(n_grid)
     outcomes = _branch_outcomes(task, s, phis, margin, branches, res)
@@ -617,6 +632,24 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         raise _with_largest_margin(exc, task, s, dt, n_grid, margin, qdot_cap, branches)
     grid_phi = phis[res.index[b, 0]] + step * np.cumsum(res.steps[b])
     cfx = int(branches[b])
+    if refine_step:
+        # Every branch with a coarse route is refined, and the best refined total wins: a
+        # finer grid can change which branch is best.
+        from rapidgen.fit import refine
+
+        # The refined routes keep the finer grid's smaller slack, so a coarse route is kept
+        # only where no branch has a refined one.
+        best_total = math.inf
+        for k, cb in enumerate(branches):
+            if not math.isfinite(float(res.total[k])):
+                continue
+            coarse = phis[res.index[k, 0]] + step * np.cumsum(res.steps[k])
+            got = refine.refine_route(task, s, dt, coarse, int(cb), margin, w, qdot_cap,
+                                      stage, step=refine_step, tie_unit=step)
+            if got is not None and got[1] < best_total:
+                best_total, fine_phi, cfx = got[1], got[0], int(cb)
+        if math.isfinite(best_total):
+            grid_phi, step = fine_phi, refine_step
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap)
     if ease:
         # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
