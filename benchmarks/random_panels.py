@@ -369,7 +369,10 @@ def main() -> int:
             continue
         rows.append(row)
         if not row.get("delivered"):
-            print(f"panel {row['seed']:3d}: NO PROGRAM: {row.get('why')}", flush=True)
+            # "none": the optimum itself links the targets by no joint-speed rule (e.g. axis 1
+            # through its range end between two targets), so no route between them exists.
+            print(f"panel {row['seed']:3d}: NO PROGRAM (optimum keeps {row['opt_rules']}): "
+                  f"{row.get('why')}", flush=True)
             continue
         print(f"panel {row['seed']:3d} ({row['targets']} targets, {row['segments']} seg, "
               f"{row['baked']} baked; optimum keeps {row['opt_rules']}): U/U_opt geomean "

@@ -889,10 +889,20 @@ def _unpaintable(task: Task, s: FloatArray, phis: FloatArray, margin: float,
 
     b = int(np.argmax(res.blocked))  # the branch that got furthest
     blk = int(res.blocked[b])
-    words, _ = _column_reason(task, s[blk], phis, margin, int(branches[b]))
+    cfx = int(branches[b])
+    words, _ = _column_reason(task, s[blk], phis, margin, cfx)
+    col = _node_joints(task, s[blk][None, :], phis)[0, cfx]
+    if np.any(np.isfinite(_node_cost(task, col, margin)[0])):
+        # Rotations keeping the margin exist there: what stops the route is the way to them
+        # (an axis cannot move more than a quarter turn between neighbours, nor through
+        # its range end: axis 1's range is one turn).
+        words = (f"the rotations that keep every axis {math.degrees(margin):g} deg inside its "
+                 "range there are not reached continuously from the points before (an axis "
+                 "would have to pass its range end or turn more than a quarter turn between "
+                 "neighbouring points)")
     return UserError(f"the path is not paintable: on no IK branch does one rotation about the "
                      f"spray axis per point reach every point within the axis ranges. The "
-                     f"branch that gets furthest (cfx={branches[b]}) stops at point {blk}: "
+                     f"branch that gets furthest (cfx={cfx}) stops at point {blk}: "
                      f"{words}", None)
 
 
@@ -917,28 +927,58 @@ def largest_margin(task: Task, s: FloatArray, branches: tuple[int, ...] = tuple(
 def _with_largest_margin(exc: Exception, task: Task, s: FloatArray, dt: FloatArray,
                          n_grid: int, margin: float, qdot_cap: float | None,
                          branches: tuple[int, ...]) -> Exception:
-    """The refusal ``exc`` with the largest margin (0.1 deg steps) a route keeps and the
-    option that asks for it; tried by computing the reference with it."""
+    """The refusal ``exc`` with the largest margin (0.1 deg steps below the asked one) with
+    which the reference has a route, the option that asks for it and where that route comes
+    closer to a range end than asked. Found by bisection, computing the reference (without its
+    refinement, smoothing and easing) at each margin tried: a smaller margin only adds nodes,
+    so whether a route exists does not decrease as the margin shrinks."""
     from rapidgen.errors import UserError
+    from rapidgen.robot import kinematics
 
     msg = exc.message if isinstance(exc, UserError) else str(exc)
-    top = largest_margin(task, s, branches, n_grid)
-    tries = (sorted({math.floor(math.degrees(top) * 10 + 1e-9) / 10, 0.0}, reverse=True)
-             if math.isfinite(top) and top >= 0 else [])
-    for deg in tries:
-        if deg < 0 or math.radians(deg) >= margin:
-            continue
+    top = largest_margin(task, s, branches, n_grid)   # no route keeps more than this
+    if not (math.isfinite(top) and top >= 0):
+        return UserError(f"{msg}. No route keeps any axis margin: some point is out of reach "
+                         "or out of range at every rotation about the spray axis on every "
+                         "branch", None)
+    asked = math.degrees(margin)
+    hi = min(math.floor(math.degrees(top) * 10 + 1e-9),
+             math.ceil(asked * 10 - 1e-9) - 1)       # tenths of a degree
+    found: tuple[int, PathReference] | None = None
+
+    def probe(k: int) -> PathReference | None:
         try:
-            path_reference(task, s, dt, n_grid, math.radians(deg), qdot_cap, branches,
-                           _probe=True)
+            return path_reference(task, s, dt, n_grid, math.radians(k / 10), qdot_cap,
+                                  branches, smooth_length=0.0, _probe=True, ease=False,
+                                  refine_step=None)
         except UserError:
-            continue
-        return UserError(f"{msg}. The largest axis margin a route keeps is {deg:g} deg "
-                         f"(asked: {math.degrees(margin):g} deg): fit with --margin {deg:g} "
-                         "to paint it that close to the range ends", None)
-    return UserError(f"{msg}. No route keeps any axis margin: some point is out of reach or "
-                     "out of range at every rotation about the spray axis on every branch",
-                     None)
+            return None
+
+    lo_k, hi_k = 0, hi
+    while lo_k <= hi_k:
+        mid = (lo_k + hi_k) // 2
+        got = probe(mid)
+        if got is None:
+            hi_k = mid - 1
+        else:
+            found = (mid, got)
+            lo_k = mid + 1
+    if found is None:
+        return UserError(f"{msg}. No route keeps the axes within their ranges at all "
+                         "(margin 0 deg)", None)
+    k, ref = found
+    deg = k / 10
+    close = ~kinematics.within_limits(task.robot, ref.q, margin)
+    where = ""
+    if np.any(close):
+        d = np.minimum(ref.q - task.robot.q_min, task.robot.q_max - ref.q)[close]
+        axis = int(np.bincount(np.argmin(d, axis=1), minlength=6).argmax())
+        where = (f"; that route passes {AXIS_NAMES[axis]} closer than {asked:g} deg to its "
+                 f"range end at {int(close.sum())} of {close.size} points, first at point "
+                 f"{int(np.argmax(close))}")
+    return UserError(f"{msg}. The largest axis margin a route keeps is {deg:g} deg "
+                     f"(asked: {asked:g} deg){where}: fit with --margin {deg:g} to paint it "
+                     "that close to the range ends", None)
 
 
 def paintable(task: Task, s: FloatArray, margin: float = HARD_MARGIN,

@@ -49,7 +49,7 @@ def refine_route(task: Task, s: FloatArray, dt: FloatArray, phi_coarse: FloatArr
 
     s = np.asarray(s, dtype=float)
     n = s.shape[0]
-    h = max(1, int(round(half_width / step)))
+    h = max(1, round(half_width / step))
     offs = step * np.arange(-h, h + 1)                       # [G] phi offsets of the band
     G = offs.size
     phi = np.asarray(phi_coarse, dtype=float)[:, None] + offs[None, :]   # [N, G]
