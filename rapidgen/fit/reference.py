@@ -405,24 +405,41 @@ def _wrap_diff(d: NDArray[Any]) -> NDArray[Any]:
 
 def _joint_diff(d: NDArray[Any]) -> NDArray[Any]:
     """Joint differences [..., 6] between IK solutions (each in (-180, 180] deg) as the arm
-    moves: axis 6 (+-400 deg) by the shorter way round, the others as they are. Axis 1's range
-    is exactly one turn (179 to -179 deg is a 358 deg move, not 2); axis 4's (+-200 deg) leaves
-    20 deg past +-180, which a route that crossed it repeatedly could exceed unseen (the route
-    carries no turn count), so the reference keeps axis 4 within (-180, 180]: conservative."""
+    moves: axes 4 and 6 by the shorter way round (their ranges exceed a turn on the arms
+    rapidgen knows: the controller follows them past +-180 deg, confdata cf4 and cf6 carry the
+    turn), the others as they are (axis 1's range is at most one turn: 179 to -179 deg is a
+    358 deg move, not 2). A route carries no turn count, so the reference checks the turns it
+    took against the ranges afterwards (:func:`_turns_within_range`)."""
     out = d.copy()
+    out[..., 3] = _wrap_diff(d[..., 3])
     out[..., 5] = _wrap_diff(d[..., 5])
     return out
 
 
+def _turns_within_range(robot: Any, q: FloatArray, margin: float) -> bool:
+    """True when a route q[N, 6] (rad, IK angles in (-pi, pi]) followed continuously from its
+    first point (axes 4 and 6 unwrapped, as the controller and the program's confdata follow
+    them) keeps every axis ``margin`` (rad) inside its range."""
+    if q.shape[0] == 0 or not np.all(np.isfinite(q)):
+        return False
+    u = q.copy()
+    u[:, [3, 5]] = np.unwrap(q[:, [3, 5]], axis=0)
+    return bool(np.all((u >= robot.q_min + margin - 1e-9) & (u <= robot.q_max - margin + 1e-9)))
+
+
 def edge_cost(dq: NDArray[np.float32], slack: NDArray[np.float32], dt: NDArray[np.float32],
-              qd: FloatArray, qdot_cap: float | None, stage: int) -> NDArray[np.float32]:
+              qd: FloatArray, qdot_cap: float | None, stage: int, cap_slack: bool = False
+              ) -> NDArray[np.float32]:
     """The reference's rule for one step between neighbouring points (the coarse ladder and
     its refinement, :mod:`rapidgen.fit.refine`, both use it): cost of edges with joint motion
     dq[..., 6] (rad, :func:`_joint_diff`), the grid's slack[..., 6] (rad) and dt[...] (s,
     broadcast against dq[..., 0]). 0 within the rules, a penalty, inf not allowed. Stage 1:
     every axis within its speed ``qd[6]`` (rad/s) plus the slack; stage 2: beyond that at
     ``SPEED_PENALTY`` times the excess, up to a quarter turn per axis. Given ``qdot_cap``
-    (rad/s), a step above the joint-speed-norm cap costs ``CAP_PENALTY`` times its ratio."""
+    (rad/s), a step above the joint-speed-norm cap costs ``CAP_PENALTY`` times its ratio; with
+    ``cap_slack`` the cap too allows the slack (its norm): the coarse pass, whose 2-deg nodes
+    cannot follow a route that runs close to the cap, so that the refinement (which keeps the
+    cap strictly) can find it near the coarse route."""
     lim = qd.astype(np.float32) * dt[..., None]
     cost = np.zeros(dq.shape[:-1], dtype=np.float32)
     if stage < 2:
@@ -436,6 +453,8 @@ def edge_cost(dq: NDArray[np.float32], slack: NDArray[np.float32], dt: NDArray[n
         # should not exceed at all; where the route must, it pays for every step.
         norm = np.sqrt(np.einsum("...a,...a->...", dq, dq))
         allow = np.float32(qdot_cap) * dt
+        if cap_slack:
+            allow = allow + np.sqrt(np.einsum("...a,...a->...", slack, slack))
         cost += np.where(norm > allow, np.float32(CAP_PENALTY) * (norm / allow), 0)
     return cost
 
@@ -502,7 +521,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                    margin: float = HARD_MARGIN, qdot_cap: float | None = None,
                    branches: tuple[int, ...] = tuple(range(8)),
                    smooth_length: float = SMOOTH_LENGTH, _probe: bool = False,
-                   ease: bool = True, refine_step: float | None = REFINE_STEP
+                   ease: bool = True, refine_step: float | None = REFINE_STEP,
+                   axis4_turns: bool = True, _cap_slack: bool | None = None
                    ) -> PathReference:
     """The best smooth phi along the path s[N, 5] (m, rad) on every IK branch; the best branch.
 
@@ -523,6 +543,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     """
     from rapidgen.fit import ladder
 
+    if _cap_slack is None:
+        _cap_slack = bool(refine_step) and qdot_cap is not None
     s = np.asarray(s, dtype=float)
     n = s.shape[0]
     dt = np.asarray(dt, dtype=float).reshape(-1)
@@ -572,10 +594,14 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             qb = np.stack([nodes.joints(e + 1)[alive] for e in range(lo, hi)]).astype(
                 np.float32)                                            # [m, b, G, 6]
             grid = np.abs(_wrap_diff(np.roll(qa, -1, axis=2) - qa))  # one grid step's motion
-            dq = np.abs(_joint_diff(qb[:, :, :, None, :] - qa[:, :, src, :]))  # [m, b, G, K, 6]
+            raw = qb[:, :, :, None, :] - qa[:, :, src, :]
+            dq = np.abs(_joint_diff(raw))                                     # [m, b, G, K, 6]
+            if not axis4_turns:
+                dq[..., 3] = np.abs(raw[..., 3])   # axis 4 kept within (-180, 180] deg
             slack = SLACK * np.fmax(grid, np.roll(grid, 1, axis=2))[:, :, src, :]
             d = dt[lo:hi].astype(np.float32)[:, None, None, None]
-            out[:, alive] = edge_cost(dq, slack, d, qd, qdot_cap, stage)
+            out[:, alive] = edge_cost(dq, slack, d, qd, qdot_cap, stage,
+                                      cap_slack=_cap_slack)
             return out
 
         def edges(i: int) -> NDArray[np.float32]:
@@ -645,11 +671,18 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                 continue
             coarse = phis[res.index[k, 0]] + step * np.cumsum(res.steps[k])
             got = refine.refine_route(task, s, dt, coarse, int(cb), margin, w, qdot_cap,
-                                      stage, step=refine_step, tie_unit=step)
+                                      stage, step=refine_step, tie_unit=step,
+                                      axis4_turns=axis4_turns)
             if got is not None and got[1] < best_total:
                 best_total, fine_phi, cfx = got[1], got[0], int(cb)
         if math.isfinite(best_total):
             grid_phi, step = fine_phi, refine_step
+        elif _cap_slack:
+            # The coarse routes leaned on the cap's slack and none refines within the cap:
+            # the coarse pass again with the cap kept strictly.
+            return path_reference(task, s, dt, n_grid, margin, qdot_cap, branches,
+                                  smooth_length, _probe, ease, refine_step, axis4_turns,
+                                  _cap_slack=False)
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap)
     if ease:
         # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
@@ -658,6 +691,16 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         phi = ease_corners(task, s, phi, cfx, margin, dt / f,
                            None if qdot_cap is None else f * qdot_cap)
     W, U, q = task.criterion_at(s, phi, cfx)
+    if not _turns_within_range(task.robot, q, margin):
+        # Axis 4 followed past +-180 deg must stay within its range: where the smoothed route
+        # leaves it, the grid route; where that does too, a route kept within (-180, 180].
+        q_grid = task.ik(s, grid_phi, cfx)
+        if axis4_turns and not _turns_within_range(task.robot, q_grid, margin):
+            return path_reference(task, s, dt, n_grid, margin, qdot_cap, branches,
+                                  smooth_length, _probe, ease, refine_step, axis4_turns=False,
+                                  _cap_slack=_cap_slack)
+        phi = grid_phi.copy()
+        W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
     over_cap, over_speed = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)
     speed_limited = over_speed.size == 0

@@ -34,7 +34,8 @@ REFINE_HALF_WIDTH = math.radians(4.0)
 def refine_route(task: Task, s: FloatArray, dt: FloatArray, phi_coarse: FloatArray, cfx: int,
                  margin: float, weights: FloatArray, qdot_cap: float | None, stage: int,
                  step: float = REFINE_STEP, half_width: float = REFINE_HALF_WIDTH,
-                 tie_unit: float = REFINE_STEP) -> tuple[FloatArray, float] | None:
+                 tie_unit: float = REFINE_STEP, axis4_turns: bool = True
+                 ) -> tuple[FloatArray, float] | None:
     """The cheapest route phi[N] (rad) on branch cfx through s[N, 5] within +-``half_width``
     (rad) of ``phi_coarse[N]`` (rad, continuous) on a grid of ``step`` (rad), and its total
     cost; None when no route of the band keeps the rules.
@@ -43,7 +44,8 @@ def refine_route(task: Task, s: FloatArray, dt: FloatArray, phi_coarse: FloatArr
     ``qdot_cap`` (rad/s) and ``stage`` (1: the axis speeds kept; 2: a penalty) as in
     :func:`rapidgen.fit.reference.path_reference`; ``tie_unit`` (rad): among routes of equal
     cost the one that turns less, at 1e-6 per ``tie_unit`` of phi moved (the coarse ladder's
-    tie rule: pass its grid step so that the totals compare).
+    tie rule: pass its grid step so that the totals compare); ``axis4_turns``: axis 4 may
+    pass +-180 deg (False: kept within (-180, 180] deg, as the coarse pass was).
     """
     from rapidgen.fit.reference import SLACK, _joint_diff, _node_cost, _wrap_diff, edge_cost
 
@@ -73,7 +75,10 @@ def refine_route(task: Task, s: FloatArray, dt: FloatArray, phi_coarse: FloatArr
     src_c = np.clip(src, 0, G - 1)
     qa = q[:-1][:, src_c, :].astype(np.float32)                          # [N-1, G, K, 6]
     qb = q[1:][:, :, None, :].astype(np.float32)                         # [N-1, G, 1, 6]
-    dq = np.abs(_joint_diff(qb - qa))
+    raw = qb - qa
+    dq = np.abs(_joint_diff(raw))
+    if not axis4_turns:
+        dq[..., 3] = np.abs(raw[..., 3])   # the coarse pass's axis-4 rule, as it was given
     slack = (SLACK * grid[:-1][:, src_c, :]).astype(np.float32)
     d = np.asarray(dt, dtype=np.float32).reshape(-1)[:, None, None]
     qd = np.asarray(task.robot.qd_max, dtype=float)
