@@ -536,10 +536,16 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     cap wherever it can and exceeds it only where it must. When no branch has a route within
     the axis speeds, a step beyond them is allowed up to a quarter turn per axis at a cost of
     ``SPEED_PENALTY`` times its excess (``speed_limited`` False, ``speed_note`` says at how
-    many steps). The route is exact on the grid (dynamic programming) and deterministic. It is
-    then smoothed with a Gaussian of ``smooth_length`` (m) of arc length where that keeps every
-    axis within the margin and no step above the cap. Raises :class:`UserError` naming the
-    first point and axis that stop the best branch when no branch reaches every point.
+    many steps). The route is exact on the grid (dynamic programming) and deterministic. Every
+    branch's route is then refined on a ``refine_step`` grid (rad; None: not) in a narrow band
+    about it (:mod:`rapidgen.fit.refine`, the same rules; the coarse pass lets the cap take its
+    grid slack for that, the refinement keeps the cap strictly) and the best refined total
+    wins. Axes 4 and 6 move the shorter way round; the turns a route takes are checked against
+    their ranges afterwards (else the route is sought with axis 4 kept within (-180, 180]
+    deg). It is then smoothed with a Gaussian of ``smooth_length`` (m) of arc length where that
+    keeps every axis within the margin and no step above the cap. Raises :class:`UserError`
+    naming the first point and axis that stop the best branch when no branch reaches every
+    point.
     """
     from rapidgen.fit import ladder
 
@@ -568,7 +574,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         return max(1, min(h, n_grid // 2))
 
     def run(stage: int, band_cap: float | None, widen: int = 1,
-            branches: tuple[int, ...] = branches) -> tuple[ladder.LadderResult, _Nodes]:
+            branches: tuple[int, ...] = branches, cap_slack: bool = _cap_slack
+            ) -> tuple[ladder.LadderResult, _Nodes]:
         """Stage 1: the axis speeds kept, the cap a penalty, phi steps within what
         ``band_cap`` (rad/s) allows; 2: both penalties (steps up to a quarter turn per axis),
         phi steps within ``widen`` times what the axis speeds allow (at most half a turn)."""
@@ -601,7 +608,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             slack = SLACK * np.fmax(grid, np.roll(grid, 1, axis=2))[:, :, src, :]
             d = dt[lo:hi].astype(np.float32)[:, None, None, None]
             out[:, alive] = edge_cost(dq, slack, d, qd, qdot_cap, stage,
-                                      cap_slack=_cap_slack)
+                                      cap_slack=cap_slack)
             return out
 
         def edges(i: int) -> NDArray[np.float32]:
@@ -644,11 +651,11 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # nothing more, so it is still found): first steps of phi up to STAGE2_WIDEN times what
     # the axis speeds allow (a path that needs a faster turn needs it at few steps, seldom much
     # faster), then any.
-    stage = 1
+    stage, widen = 1, 1
     if not np.any(np.isfinite(res.total)):
-        res, stage = run_live(STAGE2_WIDEN), 2
+        res, stage, widen = run_live(STAGE2_WIDEN), 2, STAGE2_WIDEN
     if not np.any(np.isfinite(res.total)):
-        res = run_live(n_grid)
+        res, widen = run_live(n_grid), n_grid
     outcomes = _branch_outcomes(task, s, phis, margin, branches, res)
     b = int(np.argmin(res.total))
     if not math.isfinite(float(res.total[b])):
@@ -659,30 +666,53 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     grid_phi = phis[res.index[b, 0]] + step * np.cumsum(res.steps[b])
     cfx = int(branches[b])
     if refine_step:
-        # Every branch with a coarse route is refined, and the best refined total wins: a
-        # finer grid can change which branch is best.
+        # Every branch with a coarse route is refined, and the best total wins: a finer grid
+        # can change which branch is best.
         from rapidgen.fit import refine
 
-        # The refined routes keep the finer grid's smaller slack, so a coarse route is kept
-        # only where no branch has a refined one.
-        best_total = math.inf
-        for k, cb in enumerate(branches):
-            if not math.isfinite(float(res.total[k])):
+        def route(r: ladder.LadderResult, k: int) -> FloatArray:
+            return np.asarray(phis[r.index[k, 0]] + step * np.cumsum(r.steps[k]), dtype=float)
+
+        def refined(r: ladder.LadderResult, k: int) -> tuple[FloatArray, float] | None:
+            return refine.refine_route(task, s, dt, route(r, k), int(branches[k]), margin, w,
+                                       qdot_cap, stage, step=refine_step, tie_unit=step,
+                                       axis4_turns=axis4_turns)
+
+        # (total, route, cfx, its grid step) of every branch that has a route. A refined
+        # route costs no more than its coarse one when both keep the same rules (the coarse
+        # route is in the band); more means the coarse route leaned on its grid's slack.
+        cands: list[tuple[float, FloatArray, int, float]] = []
+        failed: list[int] = []
+        for k in range(len(branches)):
+            total = float(res.total[k])
+            if not math.isfinite(total):
                 continue
-            coarse = phis[res.index[k, 0]] + step * np.cumsum(res.steps[k])
-            got = refine.refine_route(task, s, dt, coarse, int(cb), margin, w, qdot_cap,
-                                      stage, step=refine_step, tie_unit=step,
-                                      axis4_turns=axis4_turns)
-            if got is not None and got[1] < best_total:
-                best_total, fine_phi, cfx = got[1], got[0], int(cb)
-        if math.isfinite(best_total):
-            grid_phi, step = fine_phi, refine_step
-        elif _cap_slack:
-            # The coarse routes leaned on the cap's slack and none refines within the cap:
-            # the coarse pass again with the cap kept strictly.
-            return path_reference(task, s, dt, n_grid, margin, qdot_cap, branches,
-                                  smooth_length, _probe, ease, refine_step, axis4_turns,
-                                  _cap_slack=False)
+            got = refined(res, k)
+            if got is not None:
+                cands.append((got[1], got[0], int(branches[k]), refine_step))
+            if got is None or got[1] > total * (1 + 1e-9) + 1e-9:
+                if _cap_slack:
+                    failed.append(k)
+                else:
+                    cands.append((total, route(res, k), int(branches[k]), step))
+        if failed:
+            # Those branches' coarse pass again with the cap kept strictly, and refined.
+            sub = tuple(branches[k] for k in failed)
+            strict, _ = run(stage, qdot_cap if stage < 2 else None, widen, sub,
+                            cap_slack=False)
+            for j, k in enumerate(failed):
+                if not math.isfinite(float(strict.total[j])):
+                    continue
+                coarse = np.asarray(phis[strict.index[j, 0]] + step * np.cumsum(
+                    strict.steps[j]), dtype=float)
+                cands.append((float(strict.total[j]), coarse, int(branches[k]), step))
+                got = refine.refine_route(task, s, dt, coarse, int(branches[k]), margin, w,
+                                          qdot_cap, stage, step=refine_step, tie_unit=step,
+                                          axis4_turns=axis4_turns)
+                if got is not None:
+                    cands.append((got[1], got[0], int(branches[k]), refine_step))
+        if cands:
+            _, grid_phi, cfx, step = min(cands, key=lambda c: c[0])
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap)
     if ease:
         # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
