@@ -680,8 +680,11 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
 
         # (total, route, cfx, its grid step) of every branch that has a route. A refined
         # route costs no more than its coarse one when both keep the same rules (the coarse
-        # route is in the band); more means the coarse route leaned on its grid's slack.
+        # route is in the band); more means the coarse route leaned on its grid's slack,
+        # which the refinement judges more finely: the coarse routes count only where no
+        # branch has a refined one.
         cands: list[tuple[float, FloatArray, int, float]] = []
+        coarse_cands: list[tuple[float, FloatArray, int, float]] = []
         failed: list[int] = []
         for k in range(len(branches)):
             total = float(res.total[k])
@@ -690,13 +693,13 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             got = refined(res, k)
             if got is not None:
                 cands.append((got[1], got[0], int(branches[k]), refine_step))
-            if got is None or got[1] > total * (1 + 1e-9) + 1e-9:
-                if _cap_slack:
-                    failed.append(k)
-                else:
-                    cands.append((total, route(res, k), int(branches[k]), step))
+            if _cap_slack and (got is None or got[1] > total * (1 + 1e-9) + 1e-9):
+                failed.append(k)
+            else:
+                coarse_cands.append((total, route(res, k), int(branches[k]), step))
         if failed:
-            # Those branches' coarse pass again with the cap kept strictly, and refined.
+            # Those branches' coarse pass again with the cap kept strictly (its slack let
+            # the coarse route run above the cap), and refined.
             sub = tuple(branches[k] for k in failed)
             strict, _ = run(stage, qdot_cap if stage < 2 else None, widen, sub,
                             cap_slack=False)
@@ -705,12 +708,13 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                     continue
                 coarse = np.asarray(phis[strict.index[j, 0]] + step * np.cumsum(
                     strict.steps[j]), dtype=float)
-                cands.append((float(strict.total[j]), coarse, int(branches[k]), step))
+                coarse_cands.append((float(strict.total[j]), coarse, int(branches[k]), step))
                 got = refine.refine_route(task, s, dt, coarse, int(branches[k]), margin, w,
                                           qdot_cap, stage, step=refine_step, tie_unit=step,
                                           axis4_turns=axis4_turns)
                 if got is not None:
                     cands.append((got[1], got[0], int(branches[k]), refine_step))
+        cands = cands or coarse_cands
         if cands:
             _, grid_phi, cfx, step = min(cands, key=lambda c: c[0])
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap)
