@@ -93,8 +93,9 @@ def test_refined_route_is_the_cheapest_of_its_band_by_enumeration(seed: int) -> 
     # A cap just below the coarse route's own peak, so that the penalty takes part.
     q = task.ik(s, coarse.grid_phi, coarse.cfx)
     cap = 0.97 * float(np.max(np.linalg.norm(np.diff(q, axis=0), axis=1) / dt))
-    got = refine.refine_route(task, s, dt, coarse.grid_phi, coarse.cfx, reference.HARD_MARGIN,
-                              w, cap, 1, step=step, half_width=half)
+    rules = reference.band_rules(task, dt, reference.HARD_MARGIN, w, cap, 1)
+    got = refine.refine_route(task, s, coarse.grid_phi, coarse.cfx, *rules, step=step,
+                              half_width=half)
     offs = step * np.arange(-2, 3)
     band = coarse.grid_phi[:, None] + offs[None, :]
     cost, qn, slack = _tables(task, s, band, coarse.cfx, step)
@@ -134,20 +135,3 @@ def test_the_largest_margin_named_is_the_largest_that_has_a_route() -> None:
     assert scan and deg == max(scan)
     assert f"fit with --margin {deg:g}" in exc.value.message
 
-
-def test_axis4_past_180_deg_counts_as_the_short_move_and_its_turns_are_checked() -> None:
-    """IK angles are in (-180, 180]; the IRB 140's axis 4 runs +-200 deg. A route from 170 deg
-    over 180 to 190 deg (IK: -170) moves 10 deg a step and stays in range; one that goes on
-    to 205 deg (IK: -155) leaves it, though every IK angle alone is in range."""
-    assert ROBOT.q_max[3] == pytest.approx(math.radians(200.0))
-    deg = np.array([170.0, 180.0, 190.0, 199.0, 205.0])
-    q = np.zeros((deg.size, 6))
-    q[:, 3] = np.radians((deg + 180.0) % 360.0 - 180.0)
-    q[:, 4] = 0.5
-    step = np.degrees(np.abs(reference._joint_diff(np.diff(q, axis=0))[:, 3]))
-    assert np.allclose(step, np.diff(deg))
-    m = reference.HARD_MARGIN
-    assert reference._turns_within_range(ROBOT, q[:4], m)
-    assert not reference._turns_within_range(ROBOT, q, m)
-    # The same route turned back below 199.5 deg is in range again.
-    assert reference._turns_within_range(ROBOT, q[[0, 1, 2, 3, 2]], m)

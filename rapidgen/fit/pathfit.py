@@ -208,6 +208,19 @@ def _reference_at_targets(task: Task, s_path: FloatArray, ref: reference.PathRef
     return TargetReference(cfx=ref.cfx, phi=phi, U=U, q=q, feasible=ok)
 
 
+def _moves_in_range(task: Task, s_path: FloatArray, tgt: TargetReference) -> bool:
+    """True when the moves between the targets s_path[N, 5] held at the reference's rotations
+    (``tgt``; position and rotation interpolated linearly, as a linear move runs, at
+    ``VERIFY_DENSIFY`` points per move) keep every axis within its range."""
+    if s_path.shape[0] < 2:
+        return True
+    u = (np.arange(1, VERIFY_DENSIFY) / VERIFY_DENSIFY)[None, :, None]
+    s = s_path[:-1, None, :] * (1 - u) + s_path[1:, None, :] * u
+    phi = tgt.phi[:-1, None] * (1 - u[..., 0]) + tgt.phi[1:, None] * u[..., 0]
+    q = task.ik(s, phi, tgt.cfx)
+    return bool(np.all(within_limits(task.robot, q, 0.0)))
+
+
 def reference_and_baselines(task: Task, path: TaskPath, s_path: FloatArray, phi_own: FloatArray,
                             speed: float = reference.DEFAULT_PROGRAM_SPEED,
                             branches: tuple[int, ...] | None = None,
@@ -242,8 +255,17 @@ def reference_and_baselines(task: Task, path: TaskPath, s_path: FloatArray, phi_
                                            branches=branches or tuple(range(8)))
         except UserError as exc:
             raise UserError(_name_point(exc.message, path, tau)) from None
-        timings["reference_s"] += time.perf_counter() - t2
         tgt = _reference_at_targets(task, s_path, ref, tau, margin)
+        if not _moves_in_range(task, s_path, tgt):
+            # The controller moves linearly between the targets, not through the reference's
+            # own points between them: where the refined reference's poses would take an axis
+            # out of range on the way, the reference of the 2-deg grid alone (as before the
+            # refinement; it hugs the margin less).
+            ref = reference.path_reference(task, s_dense, dt, margin=margin, qdot_cap=cap,
+                                           branches=branches or tuple(range(8)),
+                                           refine_step=None)
+            tgt = _reference_at_targets(task, s_path, ref, tau, margin)
+        timings["reference_s"] += time.perf_counter() - t2
         missing = np.setdiff1d(np.flatnonzero(~tgt.feasible).astype(float), tau)
         if missing.size == 0:
             break

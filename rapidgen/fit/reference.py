@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from rapidgen.fit import refine
 from rapidgen.fit.refine import REFINE_STEP
 from rapidgen.fit.task import DEFAULT_MARGIN, Task
 
@@ -405,26 +406,38 @@ def _wrap_diff(d: NDArray[Any]) -> NDArray[Any]:
 
 def _joint_diff(d: NDArray[Any]) -> NDArray[Any]:
     """Joint differences [..., 6] between IK solutions (each in (-180, 180] deg) as the arm
-    moves: axes 4 and 6 by the shorter way round (their ranges exceed a turn on the arms
-    rapidgen knows: the controller follows them past +-180 deg, confdata cf4 and cf6 carry the
-    turn), the others as they are (axis 1's range is at most one turn: 179 to -179 deg is a
-    358 deg move, not 2). A route carries no turn count, so the reference checks the turns it
-    took against the ranges afterwards (:func:`_turns_within_range`)."""
+    moves: axis 6 (+-400 deg) by the shorter way round, the others as they are. Axis 1's range
+    is exactly one turn (179 to -179 deg is a 358 deg move, not 2); axis 4's (+-200 deg) leaves
+    20 deg past +-180, which a route that crossed it repeatedly could exceed unseen (the route
+    carries no turn count), so the reference keeps axis 4 within (-180, 180]: conservative."""
     out = d.copy()
-    out[..., 3] = _wrap_diff(d[..., 3])
     out[..., 5] = _wrap_diff(d[..., 5])
     return out
 
 
-def _turns_within_range(robot: Any, q: FloatArray, margin: float) -> bool:
-    """True when a route q[N, 6] (rad, IK angles in (-pi, pi]) followed continuously from its
-    first point (axes 4 and 6 unwrapped, as the controller and the program's confdata follow
-    them) keeps every axis ``margin`` (rad) inside its range."""
-    if q.shape[0] == 0 or not np.all(np.isfinite(q)):
-        return False
-    u = q.copy()
-    u[:, [3, 5]] = np.unwrap(q[:, [3, 5]], axis=0)
-    return bool(np.all((u >= robot.q_min + margin - 1e-9) & (u <= robot.q_max - margin + 1e-9)))
+def _step_motion(raw: NDArray[Any]) -> NDArray[Any]:
+    """|joint motion| [..., 6] of steps with IK differences ``raw`` (rad), as the reference
+    measures it (:func:`_joint_diff`)."""
+    return np.asarray(np.abs(_joint_diff(raw)))
+
+
+def band_rules(task: Task, dt: FloatArray, margin: float, weights: FloatArray,
+               qdot_cap: float | None, stage: int) -> tuple[Any, Any]:
+    """(node_cost, step_cost) of :func:`rapidgen.fit.refine.refine_route`: the node cost and
+    the edge rule of :func:`path_reference` (``dt[N - 1]`` s, ``margin`` rad, ``weights[N]``
+    the arc-length weights, ``qdot_cap`` rad/s, ``stage``), the cap kept strictly."""
+    qd = np.asarray(task.robot.qd_max, dtype=float)
+    d = np.asarray(dt, dtype=np.float32).reshape(-1)[:, None, None]
+    w = np.asarray(weights, dtype=float)[:, None]
+
+    def node_cost(q: FloatArray) -> FloatArray:
+        return np.asarray(_node_cost(task, q, margin)[0] * w, dtype=float)
+
+    def step_cost(qa: FloatArray, qb: FloatArray, motion: FloatArray) -> NDArray[np.float32]:
+        dq = _step_motion((qb - qa).astype(np.float32))
+        return edge_cost(dq, (SLACK * motion).astype(np.float32), d, qd, qdot_cap, stage)
+
+    return node_cost, step_cost
 
 
 def edge_cost(dq: NDArray[np.float32], slack: NDArray[np.float32], dt: NDArray[np.float32],
@@ -522,8 +535,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                    branches: tuple[int, ...] = tuple(range(8)),
                    smooth_length: float = SMOOTH_LENGTH, _probe: bool = False,
                    ease: bool = True, refine_step: float | None = REFINE_STEP,
-                   axis4_turns: bool = True, _cap_slack: bool | None = None
-                   ) -> PathReference:
+                   _cap_slack: bool | None = None) -> PathReference:
     """The best smooth phi along the path s[N, 5] (m, rad) on every IK branch; the best branch.
 
     ``dt[N - 1]`` (s): the time between neighbouring points at the programmed TCP speed. Nodes
@@ -540,9 +552,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     branch's route is then refined on a ``refine_step`` grid (rad; None: not) in a narrow band
     about it (:mod:`rapidgen.fit.refine`, the same rules; the coarse pass lets the cap take its
     grid slack for that, the refinement keeps the cap strictly) and the best refined total
-    wins. Axes 4 and 6 move the shorter way round; the turns a route takes are checked against
-    their ranges afterwards (else the route is sought with axis 4 kept within (-180, 180]
-    deg). It is then smoothed with a Gaussian of ``smooth_length`` (m) of arc length where that
+    wins. It is then smoothed with a Gaussian of ``smooth_length`` (m) of arc length where that
     keeps every axis within the margin and no step above the cap. Raises :class:`UserError`
     naming the first point and axis that stop the best branch when no branch reaches every
     point.
@@ -601,10 +611,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             qb = np.stack([nodes.joints(e + 1)[alive] for e in range(lo, hi)]).astype(
                 np.float32)                                            # [m, b, G, 6]
             grid = np.abs(_wrap_diff(np.roll(qa, -1, axis=2) - qa))  # one grid step's motion
-            raw = qb[:, :, :, None, :] - qa[:, :, src, :]
-            dq = np.abs(_joint_diff(raw))                                     # [m, b, G, K, 6]
-            if not axis4_turns:
-                dq[..., 3] = np.abs(raw[..., 3])   # axis 4 kept within (-180, 180] deg
+            dq = _step_motion(qb[:, :, :, None, :] - qa[:, :, src, :])
             slack = SLACK * np.fmax(grid, np.roll(grid, 1, axis=2))[:, :, src, :]
             d = dt[lo:hi].astype(np.float32)[:, None, None, None]
             out[:, alive] = edge_cost(dq, slack, d, qd, qdot_cap, stage,
@@ -668,15 +675,14 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     if refine_step:
         # Every branch with a coarse route is refined, and the best total wins: a finer grid
         # can change which branch is best.
-        from rapidgen.fit import refine
-
         def route(r: ladder.LadderResult, k: int) -> FloatArray:
             return np.asarray(phis[r.index[k, 0]] + step * np.cumsum(r.steps[k]), dtype=float)
 
+        rules = band_rules(task, dt, margin, w, qdot_cap, stage)
+
         def refined(r: ladder.LadderResult, k: int) -> tuple[FloatArray, float] | None:
-            return refine.refine_route(task, s, dt, route(r, k), int(branches[k]), margin, w,
-                                       qdot_cap, stage, step=refine_step, tie_unit=step,
-                                       axis4_turns=axis4_turns)
+            return refine.refine_route(task, s, route(r, k), int(branches[k]), *rules,
+                                       step=refine_step, tie_unit=step, margin_between=margin)
 
         # (total, route, cfx, its grid step) of every branch that has a route. A refined
         # route costs no more than its coarse one when both keep the same rules (the coarse
@@ -709,9 +715,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                 coarse = np.asarray(phis[strict.index[j, 0]] + step * np.cumsum(
                     strict.steps[j]), dtype=float)
                 coarse_cands.append((float(strict.total[j]), coarse, int(branches[k]), step))
-                got = refine.refine_route(task, s, dt, coarse, int(branches[k]), margin, w,
-                                          qdot_cap, stage, step=refine_step, tie_unit=step,
-                                          axis4_turns=axis4_turns)
+                got = refine.refine_route(task, s, coarse, int(branches[k]), *rules,
+                                          step=refine_step, tie_unit=step,
+                                          margin_between=margin)
                 if got is not None:
                     cands.append((got[1], got[0], int(branches[k]), refine_step))
         cands = cands or coarse_cands
@@ -725,16 +731,6 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         phi = ease_corners(task, s, phi, cfx, margin, dt / f,
                            None if qdot_cap is None else f * qdot_cap)
     W, U, q = task.criterion_at(s, phi, cfx)
-    if not _turns_within_range(task.robot, q, margin):
-        # Axis 4 followed past +-180 deg must stay within its range: where the smoothed route
-        # leaves it, the grid route; where that does too, a route kept within (-180, 180].
-        q_grid = task.ik(s, grid_phi, cfx)
-        if axis4_turns and not _turns_within_range(task.robot, q_grid, margin):
-            return path_reference(task, s, dt, n_grid, margin, qdot_cap, branches,
-                                  smooth_length, _probe, ease, refine_step, axis4_turns=False,
-                                  _cap_slack=_cap_slack)
-        phi = grid_phi.copy()
-        W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
     over_cap, over_speed = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)
     speed_limited = over_speed.size == 0

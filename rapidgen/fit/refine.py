@@ -6,7 +6,7 @@ which costs up to ~5 % of U at a point against a 1-deg route (issue 20: panels 2
 optimum on a finer grid lies near the coarse one, so this pass solves the same problem again
 on a grid of ``REFINE_STEP`` in a band of +-``REFINE_HALF_WIDTH`` about the coarse route of
 each branch: the same node cost (-log W weighted by arc length, nodes within the axis margin)
-and the same edge rule (:func:`rapidgen.fit.reference.edge_cost`, with the slack of half of
+and the same edge rule (:func:`rapidgen.fit.reference.band_rules`, with the slack of half of
 *this* grid's step: a finer grid needs less), IK only at the band's nodes.
 
 Units: s (m, rad), phi (rad, continuous), dt (s), joint speeds rad/s.
@@ -15,12 +15,14 @@ Units: s (m, rad), phi (rad, continuous), dt (s), joint speeds rad/s.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
 
 from rapidgen.fit import ladder
 from rapidgen.fit.task import Task
+from rapidgen.robot import kinematics
 
 FloatArray = NDArray[np.float64]
 
@@ -31,24 +33,29 @@ REFINE_STEP = math.radians(0.5)
 REFINE_HALF_WIDTH = math.radians(4.0)
 
 
-def refine_route(task: Task, s: FloatArray, dt: FloatArray, phi_coarse: FloatArray, cfx: int,
-                 margin: float, weights: FloatArray, qdot_cap: float | None, stage: int,
-                 step: float = REFINE_STEP, half_width: float = REFINE_HALF_WIDTH,
-                 tie_unit: float = REFINE_STEP, axis4_turns: bool = True
-                 ) -> tuple[FloatArray, float] | None:
+#: ``node_cost(q[N, G, 6])`` -> cost[N, G]: a band's node costs (inf: excluded).
+NodeCost = Callable[[FloatArray], FloatArray]
+#: ``step_cost(qa, qb, motion)`` -> cost[N - 1, G, K]: the cost of the steps from joints
+#: qa[N - 1, G, K, 6] to qb[N - 1, G, 1, 6] (rad), ``motion`` the joint motion (rad) of one
+#: step of the grid at the source node (the larger side), 0 within the rules, inf not allowed.
+StepCost = Callable[[FloatArray, FloatArray, FloatArray], NDArray[np.generic]]
+
+
+def refine_route(task: Task, s: FloatArray, phi_coarse: FloatArray, cfx: int,
+                 node_cost: NodeCost, step_cost: StepCost, step: float = REFINE_STEP,
+                 half_width: float = REFINE_HALF_WIDTH, tie_unit: float = REFINE_STEP,
+                 margin_between: float = 0.0) -> tuple[FloatArray, float] | None:
     """The cheapest route phi[N] (rad) on branch cfx through s[N, 5] within +-``half_width``
     (rad) of ``phi_coarse[N]`` (rad, continuous) on a grid of ``step`` (rad), and its total
     cost; None when no route of the band keeps the rules.
 
-    ``dt[N - 1]`` (s), ``margin`` (rad), ``weights[N]`` (the node costs' arc-length weights),
-    ``qdot_cap`` (rad/s) and ``stage`` (1: the axis speeds kept; 2: a penalty) as in
-    :func:`rapidgen.fit.reference.path_reference`; ``tie_unit`` (rad): among routes of equal
+    ``node_cost`` and ``step_cost``: the rules, as the coarse pass applies them
+    (:func:`rapidgen.fit.reference.band_rules`); ``tie_unit`` (rad): among routes of equal
     cost the one that turns less, at 1e-6 per ``tie_unit`` of phi moved (the coarse ladder's
-    tie rule: pass its grid step so that the totals compare); ``axis4_turns``: axis 4 may
-    pass +-180 deg (False: kept within (-180, 180] deg, as the coarse pass was).
+    tie rule: pass its grid step so that the totals compare). A step whose pose half way
+    (s and phi interpolated linearly) puts an axis within ``margin_between`` (rad) of its
+    range end is not allowed.
     """
-    from rapidgen.fit.reference import SLACK, _joint_diff, _node_cost, _wrap_diff, edge_cost
-
     s = np.asarray(s, dtype=float)
     n = s.shape[0]
     h = max(1, round(half_width / step))
@@ -56,36 +63,36 @@ def refine_route(task: Task, s: FloatArray, dt: FloatArray, phi_coarse: FloatArr
     G = offs.size
     phi = np.asarray(phi_coarse, dtype=float)[:, None] + offs[None, :]   # [N, G]
     q = task.ik(s[:, None, :], phi, cfx)                                 # [N, G, 6]
-    cost, _ = _node_cost(task, q, margin)
-    cost = cost * np.asarray(weights, dtype=float)[:, None]
+    cost = np.asarray(node_cost(q), dtype=float)
     if not np.all(np.isfinite(cost).any(axis=1)):
         return None
-    # The grid's slack: half the joint motion of one step of this grid at the source node
-    # (the larger of its two sides), as the coarse ladder takes it on its own grid.
-    g = np.abs(_wrap_diff(np.diff(q, axis=1)))                           # [N, G - 1, 6]
+    # One step of this grid's joint motion at each node (the larger of its two sides): the
+    # rules' slack is a share of it, as the coarse ladder takes it on its own grid.
+    d = np.diff(q, axis=1)
+    g = np.abs(np.remainder(d + np.pi, 2 * np.pi) - np.pi)               # [N, G - 1, 6]
     side = np.full((n, G, 6), np.nan)
     side[:, :-1] = g
     left = np.full((n, G, 6), np.nan)
     left[:, 1:] = g
-    grid = np.fmax(side, left)
+    motion = np.nan_to_num(np.fmax(side, left))
     K = ladder.band(2 * h)                                               # every pair of nodes
     jn = np.arange(G)
     src = jn[:, None] - K[None, :]                                       # [G, K]
     valid = (src >= 0) & (src < G)
     src_c = np.clip(src, 0, G - 1)
-    qa = q[:-1][:, src_c, :].astype(np.float32)                          # [N-1, G, K, 6]
-    qb = q[1:][:, :, None, :].astype(np.float32)                         # [N-1, G, 1, 6]
-    raw = qb - qa
-    dq = np.abs(_joint_diff(raw))
-    if not axis4_turns:
-        dq[..., 3] = np.abs(raw[..., 3])   # the coarse pass's axis-4 rule, as it was given
-    slack = (SLACK * grid[:-1][:, src_c, :]).astype(np.float32)
-    d = np.asarray(dt, dtype=np.float32).reshape(-1)[:, None, None]
-    qd = np.asarray(task.robot.qd_max, dtype=float)
+    qa = q[:-1][:, src_c, :]                                             # [N-1, G, K, 6]
+    qb = q[1:][:, :, None, :]                                            # [N-1, G, 1, 6]
     with np.errstate(invalid="ignore"):
-        e = edge_cost(dq, np.nan_to_num(slack), d, qd, qdot_cap, stage).astype(float)
+        e = np.asarray(step_cost(qa, qb, motion[:-1][:, src_c, :]), dtype=float)
     e[:, ~valid] = np.inf
-    e[~np.isfinite(dq).all(axis=-1)] = np.inf
+    e[~np.isfinite(qa).all(axis=-1) | ~np.isfinite(qb).all(axis=-1)] = np.inf
+    # The controller moves linearly between the points (position and rotation): half way,
+    # where a route near a range end bulges furthest, every axis must still be in range
+    # (a finer grid hugs the margin at the points more closely than the 2-deg one did).
+    s_mid = 0.5 * (s[:-1] + s[1:])
+    phi_mid = 0.5 * (phi[1:][:, :, None] + phi[:-1][:, src_c])          # [N-1, G, K]
+    q_mid = task.ik(s_mid[:, None, None, :], phi_mid, cfx)
+    e[~kinematics.within_limits(task.robot, q_mid, margin_between)] = np.inf
     # The tie rule of the coarse ladder, on the phi actually moved.
     moved = np.abs(phi[1:][:, :, None] - phi[:-1][:, src_c])
     e = e + 1e-6 * moved / tie_unit
