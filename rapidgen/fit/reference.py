@@ -422,10 +422,14 @@ def _step_motion(raw: NDArray[Any]) -> NDArray[Any]:
 
 
 def band_rules(task: Task, dt: FloatArray, margin: float, weights: FloatArray,
-               qdot_cap: float | None, stage: int) -> tuple[Any, Any]:
+               qdot_cap: float | None, stage: int, slack_scale: float = 1.0
+               ) -> tuple[Any, Any]:
     """(node_cost, step_cost) of :func:`rapidgen.fit.refine.refine_route`: the node cost and
     the edge rule of :func:`path_reference` (``dt[N - 1]`` s, ``margin`` rad, ``weights[N]``
-    the arc-length weights, ``qdot_cap`` rad/s, ``stage``), the cap kept strictly."""
+    the arc-length weights, ``qdot_cap`` rad/s, ``stage``), the cap kept strictly; the slack
+    is ``slack_scale`` times ``SLACK`` of the band grid's step motion (the coarse grid's step
+    over the band's: the refinement keeps the coarse pass's rule, so that no refined route
+    costs more than the coarse one it refines)."""
     qd = np.asarray(task.robot.qd_max, dtype=float)
     d = np.asarray(dt, dtype=np.float32).reshape(-1)[:, None, None]
     w = np.asarray(weights, dtype=float)[:, None]
@@ -435,7 +439,8 @@ def band_rules(task: Task, dt: FloatArray, margin: float, weights: FloatArray,
 
     def step_cost(qa: FloatArray, qb: FloatArray, motion: FloatArray) -> NDArray[np.float32]:
         dq = _step_motion((qb - qa).astype(np.float32))
-        return edge_cost(dq, (SLACK * motion).astype(np.float32), d, qd, qdot_cap, stage)
+        return edge_cost(dq, (SLACK * slack_scale * motion).astype(np.float32), d, qd,
+                         qdot_cap, stage)
 
     return node_cost, step_cost
 
@@ -678,17 +683,16 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         def route(r: ladder.LadderResult, k: int) -> FloatArray:
             return np.asarray(phis[r.index[k, 0]] + step * np.cumsum(r.steps[k]), dtype=float)
 
-        rules = band_rules(task, dt, margin, w, qdot_cap, stage)
+        rules = band_rules(task, dt, margin, w, qdot_cap, stage, step / refine_step)
 
         def refined(r: ladder.LadderResult, k: int) -> tuple[FloatArray, float] | None:
             return refine.refine_route(task, s, route(r, k), int(branches[k]), *rules,
                                        step=refine_step, tie_unit=step, margin_between=margin)
 
         # (total, route, cfx, its grid step) of every branch that has a route. A refined
-        # route costs no more than its coarse one when both keep the same rules (the coarse
-        # route is in the band); more means the coarse route leaned on its grid's slack,
-        # which the refinement judges more finely: the coarse routes count only where no
-        # branch has a refined one.
+        # route costs no more than its coarse one under the same rules (the coarse route is
+        # in the band); more means the coarse route leaned on the cap's slack, which the
+        # refinement does not give. The coarse routes count only where no branch refines.
         cands: list[tuple[float, FloatArray, int, float]] = []
         coarse_cands: list[tuple[float, FloatArray, int, float]] = []
         failed: list[int] = []
@@ -722,7 +726,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                     cands.append((got[1], got[0], int(branches[k]), refine_step))
         cands = cands or coarse_cands
         if cands:
-            _, grid_phi, cfx, step = min(cands, key=lambda c: c[0])
+            # The rules (and their slack, _route_excess below) are the coarse grid's.
+            _, grid_phi, cfx, _ = min(cands, key=lambda c: c[0])
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap)
     if ease:
         # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
