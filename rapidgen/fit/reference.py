@@ -29,6 +29,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from rapidgen.fit import refine
+from rapidgen.fit.refine import REFINE_STEP
 from rapidgen.fit.task import DEFAULT_MARGIN, Task
 
 FloatArray = NDArray[np.float64]
@@ -413,6 +415,68 @@ def _joint_diff(d: NDArray[Any]) -> NDArray[Any]:
     return out
 
 
+def _step_motion(raw: NDArray[Any]) -> NDArray[Any]:
+    """|joint motion| [..., 6] of steps with IK differences ``raw`` (rad), as the reference
+    measures it (:func:`_joint_diff`)."""
+    return np.asarray(np.abs(_joint_diff(raw)))
+
+
+def band_rules(task: Task, dt: FloatArray, margin: float, weights: FloatArray,
+               qdot_cap: float | None, stage: int, slack_scale: float = 1.0
+               ) -> tuple[Any, Any]:
+    """(node_cost, step_cost) of :func:`rapidgen.fit.refine.refine_route`: the node cost and
+    the edge rule of :func:`path_reference` (``dt[N - 1]`` s, ``margin`` rad, ``weights[N]``
+    the arc-length weights, ``qdot_cap`` rad/s, ``stage``), the cap kept strictly; the slack
+    is ``slack_scale`` times ``SLACK`` of the band grid's step motion (the coarse grid's step
+    over the band's: the refinement keeps the coarse pass's rule, so that no refined route
+    costs more than the coarse one it refines)."""
+    qd = np.asarray(task.robot.qd_max, dtype=float)
+    d = np.asarray(dt, dtype=np.float32).reshape(-1)[:, None, None]
+    w = np.asarray(weights, dtype=float)[:, None]
+
+    def node_cost(q: FloatArray) -> FloatArray:
+        return np.asarray(_node_cost(task, q, margin)[0] * w, dtype=float)
+
+    def step_cost(qa: FloatArray, qb: FloatArray, motion: FloatArray) -> NDArray[np.float32]:
+        dq = _step_motion((qb - qa).astype(np.float32))
+        return edge_cost(dq, (SLACK * slack_scale * motion).astype(np.float32), d, qd,
+                         qdot_cap, stage)
+
+    return node_cost, step_cost
+
+
+def edge_cost(dq: NDArray[np.float32], slack: NDArray[np.float32], dt: NDArray[np.float32],
+              qd: FloatArray, qdot_cap: float | None, stage: int, cap_slack: bool = False
+              ) -> NDArray[np.float32]:
+    """The reference's rule for one step between neighbouring points (the coarse ladder and
+    its refinement, :mod:`rapidgen.fit.refine`, both use it): cost of edges with joint motion
+    dq[..., 6] (rad, :func:`_joint_diff`), the grid's slack[..., 6] (rad) and dt[...] (s,
+    broadcast against dq[..., 0]). 0 within the rules, a penalty, inf not allowed. Stage 1:
+    every axis within its speed ``qd[6]`` (rad/s) plus the slack; stage 2: beyond that at
+    ``SPEED_PENALTY`` times the excess, up to a quarter turn per axis. Given ``qdot_cap``
+    (rad/s), a step above the joint-speed-norm cap costs ``CAP_PENALTY`` times its ratio; with
+    ``cap_slack`` the cap too allows the slack (its norm): the coarse pass, whose 2-deg nodes
+    cannot follow a route that runs close to the cap, so that the refinement (which keeps the
+    cap strictly) can find it near the coarse route."""
+    lim = qd.astype(np.float32) * dt[..., None]
+    cost = np.zeros(dq.shape[:-1], dtype=np.float32)
+    if stage < 2:
+        cost[~np.all(dq <= lim + slack, axis=-1)] = np.inf
+    else:
+        excess = np.max((dq - slack) / lim, axis=-1) - 1.0
+        cost += np.where(excess > 0, np.float32(SPEED_PENALTY) * (1 + excess), 0)
+        cost[~np.all(dq <= np.float32(np.pi / 2) + slack, axis=-1)] = np.inf
+    if qdot_cap is not None:
+        # No grid slack here: the cap is the baseline's own peak, which a program
+        # should not exceed at all; where the route must, it pays for every step.
+        norm = np.sqrt(np.einsum("...a,...a->...", dq, dq))
+        allow = np.float32(qdot_cap) * dt
+        if cap_slack:
+            allow = allow + np.sqrt(np.einsum("...a,...a->...", slack, slack))
+        cost += np.where(norm > allow, np.float32(CAP_PENALTY) * (norm / allow), 0)
+    return cost
+
+
 class _Nodes:
     """Node costs and joints of a path, computed chunk by chunk as the ladder advances."""
 
@@ -475,7 +539,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                    margin: float = HARD_MARGIN, qdot_cap: float | None = None,
                    branches: tuple[int, ...] = tuple(range(8)),
                    smooth_length: float = SMOOTH_LENGTH, _probe: bool = False,
-                   ease: bool = True) -> PathReference:
+                   ease: bool = True, refine_step: float | None = REFINE_STEP,
+                   _cap_slack: bool | None = None) -> PathReference:
     """The best smooth phi along the path s[N, 5] (m, rad) on every IK branch; the best branch.
 
     ``dt[N - 1]`` (s): the time between neighbouring points at the programmed TCP speed. Nodes
@@ -488,13 +553,19 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     cap wherever it can and exceeds it only where it must. When no branch has a route within
     the axis speeds, a step beyond them is allowed up to a quarter turn per axis at a cost of
     ``SPEED_PENALTY`` times its excess (``speed_limited`` False, ``speed_note`` says at how
-    many steps). The route is exact on the grid (dynamic programming) and deterministic. It is
-    then smoothed with a Gaussian of ``smooth_length`` (m) of arc length where that keeps every
-    axis within the margin and no step above the cap. Raises :class:`UserError` naming the
-    first point and axis that stop the best branch when no branch reaches every point.
+    many steps). The route is exact on the grid (dynamic programming) and deterministic. Every
+    branch's route is then refined on a ``refine_step`` grid (rad; None: not) in a narrow band
+    about it (:mod:`rapidgen.fit.refine`, the same rules; the coarse pass lets the cap take its
+    grid slack for that, the refinement keeps the cap strictly) and the best refined total
+    wins. It is then smoothed with a Gaussian of ``smooth_length`` (m) of arc length where that
+    keeps every axis within the margin and no step above the cap. Raises :class:`UserError`
+    naming the first point and axis that stop the best branch when no branch reaches every
+    point.
     """
     from rapidgen.fit import ladder
 
+    if _cap_slack is None:
+        _cap_slack = bool(refine_step) and qdot_cap is not None
     s = np.asarray(s, dtype=float)
     n = s.shape[0]
     dt = np.asarray(dt, dtype=float).reshape(-1)
@@ -518,7 +589,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         return max(1, min(h, n_grid // 2))
 
     def run(stage: int, band_cap: float | None, widen: int = 1,
-            branches: tuple[int, ...] = branches) -> tuple[ladder.LadderResult, _Nodes]:
+            branches: tuple[int, ...] = branches, cap_slack: bool = _cap_slack
+            ) -> tuple[ladder.LadderResult, _Nodes]:
         """Stage 1: the axis speeds kept, the cap a penalty, phi steps within what
         ``band_cap`` (rad/s) allows; 2: both penalties (steps up to a quarter turn per axis),
         phi steps within ``widen`` times what the axis speeds allow (at most half a turn)."""
@@ -544,24 +616,11 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             qb = np.stack([nodes.joints(e + 1)[alive] for e in range(lo, hi)]).astype(
                 np.float32)                                            # [m, b, G, 6]
             grid = np.abs(_wrap_diff(np.roll(qa, -1, axis=2) - qa))  # one grid step's motion
-            dq = np.abs(_joint_diff(qb[:, :, :, None, :] - qa[:, :, src, :]))  # [m, b, G, K, 6]
+            dq = _step_motion(qb[:, :, :, None, :] - qa[:, :, src, :])
             slack = SLACK * np.fmax(grid, np.roll(grid, 1, axis=2))[:, :, src, :]
             d = dt[lo:hi].astype(np.float32)[:, None, None, None]
-            lim = qd.astype(np.float32)[None, None, None, None, :] * d[..., None]
-            cost = np.zeros(dq.shape[:-1], dtype=np.float32)
-            if stage < 2:
-                cost[~np.all(dq <= lim + slack, axis=-1)] = np.inf
-            else:
-                excess = np.max((dq - slack) / lim, axis=-1) - 1.0
-                cost += np.where(excess > 0, np.float32(SPEED_PENALTY) * (1 + excess), 0)
-                cost[~np.all(dq <= np.float32(np.pi / 2) + slack, axis=-1)] = np.inf
-            if qdot_cap is not None:
-                # No grid slack here: the cap is the baseline's own peak, which a program
-                # should not exceed at all; where the route must, it pays for every step.
-                norm = np.sqrt(np.einsum("mbgka,mbgka->mbgk", dq, dq))
-                allow = np.float32(qdot_cap) * d
-                cost += np.where(norm > allow, np.float32(CAP_PENALTY) * (norm / allow), 0)
-            out[:, alive] = cost
+            out[:, alive] = edge_cost(dq, slack, d, qd, qdot_cap, stage,
+                                      cap_slack=cap_slack)
             return out
 
         def edges(i: int) -> NDArray[np.float32]:
@@ -604,10 +663,11 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # nothing more, so it is still found): first steps of phi up to STAGE2_WIDEN times what
     # the axis speeds allow (a path that needs a faster turn needs it at few steps, seldom much
     # faster), then any.
+    stage, widen = 1, 1
     if not np.any(np.isfinite(res.total)):
-        res = run_live(STAGE2_WIDEN)
+        res, stage, widen = run_live(STAGE2_WIDEN), 2, STAGE2_WIDEN
     if not np.any(np.isfinite(res.total)):
-        res = run_live(n_grid)
+        res, widen = run_live(n_grid), n_grid
     outcomes = _branch_outcomes(task, s, phis, margin, branches, res)
     b = int(np.argmin(res.total))
     if not math.isfinite(float(res.total[b])):
@@ -617,6 +677,57 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         raise _with_largest_margin(exc, task, s, dt, n_grid, margin, qdot_cap, branches)
     grid_phi = phis[res.index[b, 0]] + step * np.cumsum(res.steps[b])
     cfx = int(branches[b])
+    if refine_step:
+        # Every branch with a coarse route is refined, and the best total wins: a finer grid
+        # can change which branch is best.
+        def route(r: ladder.LadderResult, k: int) -> FloatArray:
+            return np.asarray(phis[r.index[k, 0]] + step * np.cumsum(r.steps[k]), dtype=float)
+
+        rules = band_rules(task, dt, margin, w, qdot_cap, stage, step / refine_step)
+
+        def refined(r: ladder.LadderResult, k: int) -> tuple[FloatArray, float] | None:
+            return refine.refine_route(task, s, route(r, k), int(branches[k]), *rules,
+                                       step=refine_step, tie_unit=step, margin_between=margin)
+
+        # (total, route, cfx, its grid step) of every branch that has a route. A refined
+        # route costs no more than its coarse one under the same rules (the coarse route is
+        # in the band); more means the coarse route leaned on the cap's slack, which the
+        # refinement does not give. The coarse routes count only where no branch refines.
+        cands: list[tuple[float, FloatArray, int, float]] = []
+        coarse_cands: list[tuple[float, FloatArray, int, float]] = []
+        failed: list[int] = []
+        for k in range(len(branches)):
+            total = float(res.total[k])
+            if not math.isfinite(total):
+                continue
+            got = refined(res, k)
+            if got is not None:
+                cands.append((got[1], got[0], int(branches[k]), refine_step))
+            if _cap_slack and (got is None or got[1] > total * (1 + 1e-9) + 1e-9):
+                failed.append(k)
+            else:
+                coarse_cands.append((total, route(res, k), int(branches[k]), step))
+        if failed:
+            # Those branches' coarse pass again with the cap kept strictly (its slack let
+            # the coarse route run above the cap), and refined.
+            sub = tuple(branches[k] for k in failed)
+            strict, _ = run(stage, qdot_cap if stage < 2 else None, widen, sub,
+                            cap_slack=False)
+            for j, k in enumerate(failed):
+                if not math.isfinite(float(strict.total[j])):
+                    continue
+                coarse = np.asarray(phis[strict.index[j, 0]] + step * np.cumsum(
+                    strict.steps[j]), dtype=float)
+                coarse_cands.append((float(strict.total[j]), coarse, int(branches[k]), step))
+                got = refine.refine_route(task, s, coarse, int(branches[k]), *rules,
+                                          step=refine_step, tie_unit=step,
+                                          margin_between=margin)
+                if got is not None:
+                    cands.append((got[1], got[0], int(branches[k]), refine_step))
+        cands = cands or coarse_cands
+        if cands:
+            # The rules (and their slack, _route_excess below) are the coarse grid's.
+            _, grid_phi, cfx, _ = min(cands, key=lambda c: c[0])
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap)
     if ease:
         # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
@@ -856,10 +967,20 @@ def _unpaintable(task: Task, s: FloatArray, phis: FloatArray, margin: float,
 
     b = int(np.argmax(res.blocked))  # the branch that got furthest
     blk = int(res.blocked[b])
-    words, _ = _column_reason(task, s[blk], phis, margin, int(branches[b]))
+    cfx = int(branches[b])
+    words, _ = _column_reason(task, s[blk], phis, margin, cfx)
+    col = _node_joints(task, s[blk][None, :], phis)[0, cfx]
+    if np.any(np.isfinite(_node_cost(task, col, margin)[0])):
+        # Rotations keeping the margin exist there: what stops the route is the way to them
+        # (an axis cannot move more than a quarter turn between neighbours, nor through
+        # its range end: axis 1's range is one turn).
+        words = (f"the rotations that keep every axis {math.degrees(margin):g} deg inside its "
+                 "range there are not reached continuously from the points before (an axis "
+                 "would have to pass its range end or turn more than a quarter turn between "
+                 "neighbouring points)")
     return UserError(f"the path is not paintable: on no IK branch does one rotation about the "
                      f"spray axis per point reach every point within the axis ranges. The "
-                     f"branch that gets furthest (cfx={branches[b]}) stops at point {blk}: "
+                     f"branch that gets furthest (cfx={cfx}) stops at point {blk}: "
                      f"{words}", None)
 
 
@@ -884,28 +1005,58 @@ def largest_margin(task: Task, s: FloatArray, branches: tuple[int, ...] = tuple(
 def _with_largest_margin(exc: Exception, task: Task, s: FloatArray, dt: FloatArray,
                          n_grid: int, margin: float, qdot_cap: float | None,
                          branches: tuple[int, ...]) -> Exception:
-    """The refusal ``exc`` with the largest margin (0.1 deg steps) a route keeps and the
-    option that asks for it; tried by computing the reference with it."""
+    """The refusal ``exc`` with the largest margin (0.1 deg steps below the asked one) with
+    which the reference has a route, the option that asks for it and where that route comes
+    closer to a range end than asked. Found by bisection, computing the reference (without its
+    refinement, smoothing and easing) at each margin tried: a smaller margin only adds nodes,
+    so whether a route exists does not decrease as the margin shrinks."""
     from rapidgen.errors import UserError
+    from rapidgen.robot import kinematics
 
     msg = exc.message if isinstance(exc, UserError) else str(exc)
-    top = largest_margin(task, s, branches, n_grid)
-    tries = (sorted({math.floor(math.degrees(top) * 10 + 1e-9) / 10, 0.0}, reverse=True)
-             if math.isfinite(top) and top >= 0 else [])
-    for deg in tries:
-        if deg < 0 or math.radians(deg) >= margin:
-            continue
+    top = largest_margin(task, s, branches, n_grid)   # no route keeps more than this
+    if not (math.isfinite(top) and top >= 0):
+        return UserError(f"{msg}. No route keeps any axis margin: some point is out of reach "
+                         "or out of range at every rotation about the spray axis on every "
+                         "branch", None)
+    asked = math.degrees(margin)
+    hi = min(math.floor(math.degrees(top) * 10 + 1e-9),
+             math.ceil(asked * 10 - 1e-9) - 1)       # tenths of a degree
+    found: tuple[int, PathReference] | None = None
+
+    def probe(k: int) -> PathReference | None:
         try:
-            path_reference(task, s, dt, n_grid, math.radians(deg), qdot_cap, branches,
-                           _probe=True)
+            return path_reference(task, s, dt, n_grid, math.radians(k / 10), qdot_cap,
+                                  branches, smooth_length=0.0, _probe=True, ease=False,
+                                  refine_step=None)
         except UserError:
-            continue
-        return UserError(f"{msg}. The largest axis margin a route keeps is {deg:g} deg "
-                         f"(asked: {math.degrees(margin):g} deg): fit with --margin {deg:g} "
-                         "to paint it that close to the range ends", None)
-    return UserError(f"{msg}. No route keeps any axis margin: some point is out of reach or "
-                     "out of range at every rotation about the spray axis on every branch",
-                     None)
+            return None
+
+    lo_k, hi_k = 0, hi
+    while lo_k <= hi_k:
+        mid = (lo_k + hi_k) // 2
+        got = probe(mid)
+        if got is None:
+            hi_k = mid - 1
+        else:
+            found = (mid, got)
+            lo_k = mid + 1
+    if found is None:
+        return UserError(f"{msg}. No route keeps the axes within their ranges at all "
+                         "(margin 0 deg)", None)
+    k, ref = found
+    deg = k / 10
+    close = ~kinematics.within_limits(task.robot, ref.q, margin)
+    where = ""
+    if np.any(close):
+        d = np.minimum(ref.q - task.robot.q_min, task.robot.q_max - ref.q)[close]
+        axis = int(np.bincount(np.argmin(d, axis=1), minlength=6).argmax())
+        where = (f"; that route passes {AXIS_NAMES[axis]} closer than {asked:g} deg to its "
+                 f"range end at {int(close.sum())} of {close.size} points, first at point "
+                 f"{int(np.argmax(close))}")
+    return UserError(f"{msg}. The largest axis margin a route keeps is {deg:g} deg "
+                     f"(asked: {asked:g} deg){where}: fit with --margin {deg:g} to paint it "
+                     "that close to the range ends", None)
 
 
 def paintable(task: Task, s: FloatArray, margin: float = HARD_MARGIN,
