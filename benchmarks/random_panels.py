@@ -62,6 +62,10 @@ FloatArray = NDArray[np.float64]
 
 TOL = 0.02
 SPEED = 0.5  # m/s, v500: the speed the joint-speed rules are taken at
+#: The program is promised to hold its speed up to this multiple of SPEED (v1000 for v500):
+#: the optimum's steps move no axis more than its rated speed allows at that speed, or than
+#: the best constant rotation moves it at that step (the controller's own rule, restated).
+FAST = 2.0
 MARGIN = math.radians(0.5)
 GRID = 360
 SPEEDS_MM_S = (500.0, 1000.0)
@@ -114,6 +118,35 @@ def _unwrap46(q: FloatArray) -> FloatArray:
     return out
 
 
+def _fast_steps(robot: Robot, ds: FloatArray, speed: float, q_const: FloatArray | None
+                ) -> FloatArray:
+    """Per step and axis (rad) [N - 1, 6]: how far the axis may move between neighbouring
+    targets ds[N - 1] (m) apart so that the controller holds FAST times ``speed`` (m/s) there
+    wherever the best constant rotation (joints q_const[N, 6], rad; None: no constant is
+    feasible) does: its rated speed times the time at that speed, or the constant's own
+    step where larger; and on the steps the start and stop ramps run along ((FAST speed)^2 / 2
+    over the TCP acceleration a from each end, at least the first and last step), an axis
+    acceleration |dq/ds| * a within its rating (qdd / a * ds), or the constant's largest
+    |dq| / (qdd ds) on that step where larger."""
+    qd = np.asarray(robot.qd_max, dtype=float)
+    qdd = np.asarray(robot.qdd_max, dtype=float)
+    a = float(robot.tcp_acc_max)
+    lim = qd[None, :] * ds[:, None] / (FAST * speed)
+    base = np.zeros_like(lim) if q_const is None else _steps(q_const[:-1], q_const[1:])
+    lim = np.maximum(lim, base)
+    if ds.size == 0:
+        return lim
+    reach = (FAST * speed) ** 2 / (2 * a)
+    before = np.cumsum(ds) - ds           # path length before each step
+    after = ds.sum() - np.cumsum(ds)      # path length after each step
+    ramp = (before <= reach) | (after <= reach)
+    ramp[0] = ramp[-1] = True
+    per_m = np.maximum(1.0 / a, np.max(base / qdd[None, :], axis=1) / np.maximum(ds, 1e-9))
+    ramp_lim = qdd[None, :] * (per_m * ds)[:, None]
+    lim[ramp] = np.minimum(lim[ramp], ramp_lim[ramp])
+    return lim
+
+
 def optimum(robot: Robot, path: TaskPath, tool_T: FloatArray, margin: float = MARGIN,
             speed: float = SPEED, grid: int = GRID) -> Optimum | None:
     """The brute-force optimum of the module docstring on ``robot`` along ``path`` with the TCP
@@ -144,21 +177,25 @@ def optimum(robot: Robot, path: TaskPath, tool_T: FloatArray, margin: float = MA
     every = in_range.all(axis=1)                                    # [8, G]
     cap: float | None = None
     const_phi, const_U, const_q = math.nan, None, None
+    const_raw: FloatArray | None = None  # its joints as the IK gives them (wrapped)
     if np.any(every):
         worst = np.where(every, np.where(in_range, U, 0.0).min(axis=1), -1.0)
         b, j = np.unravel_index(int(np.argmax(worst)), worst.shape)
         const_phi, const_U, const_q = float(phis[j]), U[b, :, j], _unwrap46(q[b, :, j])
+        const_raw = q[b, :, j]
         cap = float(np.max(step_rate(q[b, :, j], ds))) if n > 1 else None
     if not np.any(ok.any(axis=2).all(axis=1)):
         return None
     cost = np.where(ok, -np.log(np.where(ok, U, 1.0)), np.inf)      # [8, n, G]
     qd_step = np.asarray(robot.qd_max) * ds[:, None] / speed        # [n - 1, 6]
+    fast_step = _fast_steps(robot, ds, speed, const_raw)
     turn = np.abs((np.arange(grid)[None, :] - np.arange(grid)[:, None] + grid // 2) % grid
                   - grid // 2)
     tie = 1e-9 * turn                                               # prefer small turns
     q32 = q.astype(np.float32)
 
-    def solve(speeds: float | None, use_cap: bool) -> tuple[float, int, NDArray[np.int64]] | None:
+    def solve(speeds: float | None, use_cap: bool, use_fast: bool = False
+              ) -> tuple[float, int, NDArray[np.int64]] | None:
         V = cost[:, 0].copy()
         back = np.zeros((n, 8, grid), dtype=np.int16)
         for i in range(1, n):
@@ -171,6 +208,8 @@ def optimum(robot: Robot, path: TaskPath, tool_T: FloatArray, margin: float = MA
                     d = np.minimum(d, np.float32(2 * np.pi) - d)
                 if speeds is not None:
                     allow &= d <= np.float32(speeds * qd_step[i - 1, ax] * (1 + 1e-6))
+                if use_fast:
+                    allow &= d <= np.float32(fast_step[i - 1, ax] * (1 + 1e-6))
                 sq += d * d
             if use_cap and cap is not None:
                 allow &= sq <= np.float32((cap * ds[i - 1] * (1 + 1e-6)) ** 2)
@@ -191,15 +230,16 @@ def optimum(robot: Robot, path: TaskPath, tool_T: FloatArray, margin: float = MA
 
     # The rules relaxed step by step where no route keeps them: first the cap, then the axis
     # speeds by factors of 2.
-    stages: list[tuple[float | None, bool, str]] = [
-        (1.0, True, "axis speeds and cap"), (1.0, False, "axis speeds"),
-        (2.0, False, "2x axis speeds"), (4.0, False, "4x axis speeds"),
-        (8.0, False, "8x axis speeds"), (None, False, "none")]
+    stages: list[tuple[float | None, bool, bool, str]] = [
+        (1.0, True, True, "axis speeds, v1000 motion and cap"),
+        (1.0, True, False, "axis speeds and cap"), (1.0, False, False, "axis speeds"),
+        (2.0, False, False, "2x axis speeds"), (4.0, False, False, "4x axis speeds"),
+        (8.0, False, False, "8x axis speeds"), (None, False, False, "none")]
     rules = "none"
-    for speeds, use_cap, name in stages:
+    for speeds, use_cap, use_fast, name in stages:
         if use_cap and cap is None:
             continue
-        got = solve(speeds, use_cap)
+        got = solve(speeds, use_cap, use_fast)
         if got is not None:
             rules = name
             break

@@ -232,14 +232,16 @@ def reference_and_baselines(task: Task, path: TaskPath, s_path: FloatArray, phi_
                     for k, b in bl.items()}
         best = baselines_mod.best_feasible(bl)
         cap = None
+        base_q = None
         if best is not None and bl_dense[best.name].all_feasible:
             peak = baselines_mod.peak_joint_speed(bl_dense[best.name].q, dt)
             cap = peak if math.isfinite(peak) and peak > 0 else None
+            base_q = bl_dense[best.name].q
         t2 = time.perf_counter()
         timings["baselines_s"] += t2 - t1 + (t1 - t0 if timings["baselines_s"] == 0 else 0)
         try:
             ref = reference.path_reference(task, s_dense, dt, margin=margin, qdot_cap=cap,
-                                           branches=branches or tuple(range(8)))
+                                           branches=branches or tuple(range(8)), base_q=base_q)
         except UserError as exc:
             raise UserError(_name_point(exc.message, path, tau)) from None
         timings["reference_s"] += time.perf_counter() - t2

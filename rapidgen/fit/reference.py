@@ -310,6 +310,18 @@ CHUNK = 256
 #: Lower bound of the norm of dq/dphi (rad/rad): J_w n = z_tcp with unit z and columns of J_w
 #: unit vectors gives |n| >= 1/sqrt(6); so phi turns at most sqrt(6) times the fastest axis.
 _PHI_RATE_FACTOR = math.sqrt(6.0)
+#: Cost of a step of the route on which some axis moves more than the controller allows at
+#: EASE_SPEED_FACTOR times the programmed speed and more than the best feasible baseline moves
+#: it at that step (:func:`axis_allowance`), times 1 + the excess (relative): the route keeps
+#: that rule wherever some route within the axis speeds does, and breaks it as rarely and as
+#: little as it can elsewhere. As CAP_PENALTY, in units of the node cost.
+FAST_PENALTY = 200.0
+#: The share of the grid's slack (SLACK) that rule allows.
+#: The share of the grid's slack (SLACK) that rule allows: a quarter of one grid step's motion
+#: (measured on random panels: without it the 2-deg grid cannot turn phi where the oracle's
+#: 1-deg grid does, and U falls up to 14 % below the optimum that keeps the same rule; with
+#: the whole slack the route turns an axis up to 1.1x what the controller allows at v1000).
+FAST_SLACK = 0.5
 
 AXIS_NAMES = ("axis 1", "axis 2", "axis 3", "axis 4", "axis 5", "axis 6")
 
@@ -475,7 +487,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                    margin: float = HARD_MARGIN, qdot_cap: float | None = None,
                    branches: tuple[int, ...] = tuple(range(8)),
                    smooth_length: float = SMOOTH_LENGTH, _probe: bool = False,
-                   ease: bool = True) -> PathReference:
+                   ease: bool = True, base_q: FloatArray | None = None) -> PathReference:
     """The best smooth phi along the path s[N, 5] (m, rad) on every IK branch; the best branch.
 
     ``dt[N - 1]`` (s): the time between neighbouring points at the programmed TCP speed. Nodes
@@ -490,7 +502,13 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     ``SPEED_PENALTY`` times its excess (``speed_limited`` False, ``speed_note`` says at how
     many steps). The route is exact on the grid (dynamic programming) and deterministic. It is
     then smoothed with a Gaussian of ``smooth_length`` (m) of arc length where that keeps every
-    axis within the margin and no step above the cap. Raises :class:`UserError` naming the
+    axis within the margin and no step above the cap. ``base_q[N, 6]`` (rad): the best feasible
+    baseline's joints at the points; a step on which an axis moves more than the controller
+    allows at EASE_SPEED_FACTOR times the programmed speed, or ramps from or to standstill
+    slower than the TCP's own ramp, and more than the baseline does there
+    (:func:`motion_allowance`), costs ``FAST_PENALTY`` times 1 + its excess (with the grid's
+    slack, as the axis speeds): the route is slow only where the baseline is, wherever a route
+    within the axis speeds can be. Raises :class:`UserError` naming the
     first point and axis that stop the best branch when no branch reaches every point.
     """
     from rapidgen.fit import ladder
@@ -510,6 +528,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     w = np.maximum(w, 1e-3)
     qd = np.asarray(task.robot.qd_max, dtype=float)
     dt_max = float(np.max(dt)) if dt.size else 0.0
+    fast_allow = (motion_allowance(task, s, dt, base_q).astype(np.float32) if n > 1
+                  else np.zeros((0, 6), dtype=np.float32))
 
     def band_for(cap: float | None) -> int:
         # The joint speed norm bounds every axis speed, so a cap bounds phi's rate too.
@@ -555,6 +575,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                 excess = np.max((dq - slack) / lim, axis=-1) - 1.0
                 cost += np.where(excess > 0, np.float32(SPEED_PENALTY) * (1 + excess), 0)
                 cost[~np.all(dq <= np.float32(np.pi / 2) + slack, axis=-1)] = np.inf
+            al = np.maximum(fast_allow[lo:hi], np.float32(1e-12))[:, None, None, None, :]
+            over = np.max((dq - np.float32(FAST_SLACK) * slack) / al, axis=-1) - 1.0
+            cost += np.where(over > 0, np.float32(FAST_PENALTY) * (1 + over), 0)
             if qdot_cap is not None:
                 # No grid slack here: the cap is the baseline's own peak, which a program
                 # should not exceed at all; where the route must, it pays for every step.
@@ -617,13 +640,15 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         raise _with_largest_margin(exc, task, s, dt, n_grid, margin, qdot_cap, branches)
     grid_phi = phis[res.index[b, 0]] + step * np.cumsum(res.steps[b])
     cfx = int(branches[b])
-    phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap)
+    phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap,
+                        fast_allow.astype(float))
     if ease:
         # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
         # takes at v1000 needs a quarter of the joint velocity change it takes at v500.
         f = EASE_SPEED_FACTOR
         phi = ease_corners(task, s, phi, cfx, margin, dt / f,
-                           None if qdot_cap is None else f * qdot_cap)
+                           None if qdot_cap is None else f * qdot_cap,
+                           allow=fast_allow.astype(float))
     W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
     over_cap, over_speed = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)
@@ -640,6 +665,78 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     return PathReference(cfx=cfx, s=s, phi=phi, grid_phi=grid_phi, W=W, U=U, q=q,
                          branches=outcomes, speed_limited=speed_limited, qdot_cap=qdot_cap,
                          speed_note=note)
+
+
+def baseline_motion(q: FloatArray) -> FloatArray:
+    """|dq| per step and axis (rad) [N - 1, 6] of a baseline's joints q[N, 6] (rad): axes 4
+    and 6 by the shorter way round (a baseline's IK values may wrap there; it is continuous)."""
+    d = np.diff(np.asarray(q, dtype=float), axis=0)
+    d[:, [3, 5]] = _wrap_diff(d[:, [3, 5]])
+    return np.asarray(np.abs(d), dtype=float)
+
+
+def axis_allowance(qd_max: FloatArray, dt: FloatArray, base_q: FloatArray | None = None,
+                   factor: float | None = None) -> FloatArray:
+    """The joint motion (rad) [N - 1, 6] each axis may make between neighbours dt[N - 1] (s)
+    apart at the programmed speed: what the controller allows at ``factor`` times that speed
+    (qd_max / factor * dt, qd_max rad/s; a program run faster than planned still holds its
+    speed), or the motion of the best feasible baseline ``base_q[N, 6]`` (rad) at that step
+    where that is larger (a route is as slow there as the baseline, not slower). ``factor``
+    defaults to :data:`EASE_SPEED_FACTOR`, the speed the reference's corners are eased for."""
+    f = EASE_SPEED_FACTOR if factor is None else factor
+    lim = np.asarray(qd_max, dtype=float)[None, :] * np.asarray(dt, dtype=float)[:, None] / f
+    if base_q is not None and np.all(np.isfinite(base_q)):
+        lim = np.maximum(lim, baseline_motion(base_q))
+    return np.asarray(lim, dtype=float)
+
+
+def ramp_allowance(robot: Any, s: FloatArray, dt: FloatArray, base_q: FloatArray | None = None,
+                   factor: float | None = None) -> FloatArray:
+    """The joint motion (rad) [N - 1, 6] each axis may make on the steps of s[N, 5] (m, rad)
+    along which the controller ramps from standstill at the start and to it at the stop, at
+    ``factor`` (default :data:`EASE_SPEED_FACTOR`) times the programmed speed (dt[N - 1] s
+    between neighbours); inf on the other steps. The TCP accelerates at the robot's TCP
+    acceleration a unless an axis's acceleration |dq_i/ds| * a exceeds its limit; so the ramp is
+    no longer than the TCP's own where every axis keeps |dq_i| <= qdd_i / a * ds, and no longer
+    than the best feasible baseline's (``base_q[N, 6]``, rad) where max_i |dq_i| / (qdd_i ds)
+    stays within the baseline's on that step. The ramp runs over (factor v)^2 / (2 a) of path
+    at each end (v = ds / dt), at least one step."""
+    f = EASE_SPEED_FACTOR if factor is None else factor
+    n = s.shape[0]
+    out = np.full((max(n - 1, 0), 6), np.inf)
+    if n < 2:
+        return out
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    a = max(float(robot.tcp_acc_max), 1e-9)
+    qdd = np.asarray(robot.qdd_max, dtype=float)
+    v = f * ds / np.maximum(np.asarray(dt, dtype=float), 1e-12)
+    ramp = np.max(v) ** 2 / (2 * a)
+    start = np.concatenate([[0.0], np.cumsum(ds)[:-1]])   # arc length at each step's start
+    end = np.cumsum(ds)[-1] - np.cumsum(ds)                # from each step's end to the stop
+    on = (start <= ramp) | (end <= ramp)
+    on[0] = on[-1] = True
+    r = np.full(n - 1, 1.0 / a)                            # s^2/m: |dq_i| / (qdd_i ds)
+    if base_q is not None and np.all(np.isfinite(base_q)):
+        r_base = np.max(baseline_motion(base_q) / qdd[None, :], axis=1) / np.maximum(ds, 1e-9)
+        r = np.maximum(r, r_base)
+    out[on] = qdd[None, :] * (r * ds)[on, None]
+    return out
+
+
+def motion_allowance(task: Task, s: FloatArray, dt: FloatArray,
+                     base_q: FloatArray | None = None) -> FloatArray:
+    """Per step of s[N, 5] and axis (rad) [N - 1, 6]: the joint motion a route may make without
+    the controller slowing it where the best feasible baseline ``base_q[N, 6]`` is not, the
+    smaller of :func:`axis_allowance` and :func:`ramp_allowance`."""
+    return np.minimum(axis_allowance(task.robot.qd_max, dt, base_q),
+                      ramp_allowance(task.robot, s, dt, base_q))
+
+
+def _axes_over(q: FloatArray, allow: FloatArray) -> FloatArray:
+    """Per step of q[N, 6] (rad): the largest axis motion over its ``allow[N - 1, 6]`` (rad)."""
+    dq = np.abs(_joint_diff(np.diff(q, axis=0)))
+    return np.asarray(np.nan_to_num(np.max(dq / np.maximum(allow, 1e-12), axis=1), nan=np.inf),
+                      dtype=float)
 
 
 def _step_rate(q: FloatArray, dt: FloatArray) -> FloatArray:
@@ -666,11 +763,13 @@ def _route_excess(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Floa
 
 
 def _smooth_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float,
-                  length: float, dt: FloatArray | None = None, cap: float | None = None
-                  ) -> FloatArray:
+                  length: float, dt: FloatArray | None = None, cap: float | None = None,
+                  allow: FloatArray | None = None) -> FloatArray:
     """The grid route phi[N] (rad) smoothed along arc length (Gaussian of ``length`` m), kept
     only where every axis stays in margin and, given ``cap`` (rad/s) and ``dt[N - 1]`` (s),
-    where no step's joint speed norm rises above the cap unless the grid route's did."""
+    where no step's joint speed norm rises above the cap unless the grid route's did, and,
+    given ``allow[N - 1, 6]`` (rad, :func:`motion_allowance`), no axis's step above its
+    allowance unless the grid route's was."""
     from scipy.ndimage import gaussian_filter1d
 
     from rapidgen.robot import kinematics
@@ -687,17 +786,23 @@ def _smooth_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: 
     q = task.ik(s, smooth, cfx)
     ok = kinematics.within_limits(task.robot, q, margin)
     out = np.where(ok, smooth, phi)
-    if cap is None or dt is None:
+    if (cap is None and allow is None) or dt is None:
         return out
     # Where the smoothed route turns the arm faster than the cap and the grid route did not,
     # the grid route's rotations are kept at both ends of that step (a few rounds: putting one
     # point back changes its other step too).
     q_grid = task.ik(s, phi, cfx)
     rate_grid = _step_rate(q_grid, dt)
-    allow = np.maximum(cap, rate_grid) * (1 + 1e-9)
+    cap_allow = (np.full_like(rate_grid, np.inf) if cap is None
+                 else np.maximum(cap, rate_grid) * (1 + 1e-9))
+    ax_allow = (None if allow is None
+                else np.maximum(allow, np.abs(_joint_diff(np.diff(q_grid, axis=0)))))
     for _ in range(8):
-        rate = _step_rate(task.ik(s, out, cfx), dt)
-        fast = np.flatnonzero(~(rate <= allow))
+        q_out = task.ik(s, out, cfx)
+        over = ~(_step_rate(q_out, dt) <= cap_allow)
+        if ax_allow is not None:
+            over |= ~(_axes_over(q_out, ax_allow) <= 1 + 1e-9)
+        fast = np.flatnonzero(over)
         if fast.size == 0:
             break
         out[fast] = phi[fast]
@@ -740,7 +845,7 @@ def corner_accelerations(s: FloatArray, q: FloatArray, dt: FloatArray,
 
 def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float,
                  dt: FloatArray, cap: float | None = None, radius: float = ZONE_RADIUS,
-                 rounds: int = EASE_ROUNDS) -> FloatArray:
+                 rounds: int = EASE_ROUNDS, allow: FloatArray | None = None) -> FloatArray:
     """The route phi[N] (rad) on branch cfx with its corners eased where the controller would
     slow down for them: where a corner's joint acceleration (:func:`corner_accelerations`, at
     the programmed speed) exceeds an axis's (the controller's limits as
@@ -748,7 +853,11 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
     neighbours' mean, a few rounds, each change kept only where it lowers that excess, keeps
     U at that point within ``EASE_U_COST`` of the route's as given, keeps
     every axis ``margin`` (rad) inside its range and, given ``cap`` (rad/s), no step's joint
-    speed norm above the cap unless it was before. Corners the path's own geometry makes (a
+    speed norm above the cap unless it was before; given ``allow[N - 1, 6]`` (rad,
+    :func:`motion_allowance`), no axis's step above its allowance unless it was before. Every
+    corner is eased towards the controller's own limits, also where the best baseline's
+    corner is as hard (measured: relaxing the rule to the baseline's corner there made panel
+    36 slower at v1000, 0.55 against 0.50 of the path). Corners the path's own geometry makes (a
     constant phi has them too) stay as they are where easing phi does not help."""
     from rapidgen.robot import kinematics
 
@@ -784,6 +893,10 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
             rate1 = _step_rate(q_t, dt)
             fast = ~(rate1 <= np.maximum(cap, rate0) * (1 + 1e-9))
             ok &= ~(fast[idx - 1] | fast[idx])
+        if allow is not None:
+            before = np.maximum(allow, np.abs(_joint_diff(np.diff(q, axis=0))))
+            fast = ~(_axes_over(q_t, before) <= 1 + 1e-9)
+            ok &= ~(fast[idx - 1] | fast[idx])
         ex_t = excess(q_t)
         # A change is kept where the corners around it get no worse in total.
         ok &= (ex_t[idx - 1] + ex_t[idx] + ex_t[idx + 1]
@@ -794,12 +907,19 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
         prev_out, prev_q = out.copy(), q.copy()
         out[keep] = trial[keep]
         q[keep] = q_t[keep]
-        if cap is not None:
+        if cap is not None or allow is not None:
             # The changes were checked together; with some of them left out a step between
-            # a kept and a dropped one can still turn faster than the cap: put those back.
-            allow = np.maximum(cap, _step_rate(prev_q, dt)) * (1 + 1e-9)
+            # a kept and a dropped one can still turn faster than the cap or an axis's
+            # allowance: put those back.
+            cap_allow = (np.inf if cap is None
+                         else np.maximum(cap, _step_rate(prev_q, dt)) * (1 + 1e-9))
+            ax_allow = (None if allow is None else
+                        np.maximum(allow, np.abs(_joint_diff(np.diff(prev_q, axis=0)))))
             for _ in range(8):
-                over = np.flatnonzero(~(_step_rate(q, dt) <= allow))
+                bad_step = ~(_step_rate(q, dt) <= cap_allow)
+                if ax_allow is not None:
+                    bad_step |= ~(_axes_over(q, ax_allow) <= 1 + 1e-9)
+                over = np.flatnonzero(bad_step)
                 if over.size == 0:
                     break
                 back = np.unique(np.concatenate([over, over + 1]))

@@ -30,6 +30,7 @@ from rapidgen.fit.reference import (
     EASE_SPEED_FACTOR,
     ZONE_RADIUS,
     _joint_diff,
+    motion_allowance,
 )
 from rapidgen.fit.task import DEFAULT_MARGIN, Task
 from rapidgen.robot.kinematics import within_limits
@@ -181,7 +182,12 @@ class TargetRules:
     ``U_ref[N]`` (m^3) the reference's manipulability; ``floors``: per baseline, its U[N] and
     feasible[N]; ``ds[N - 1]`` (m) the path between neighbours; ``lim[N - 1]`` (rad/m) the
     largest joint motion per metre allowed between them: the best feasible baseline's peak
-    ``cap``, or the reference's own step where that is larger.
+    ``cap``, or the reference's own step where that is larger; ``axis_lim[N - 1, 6]`` (rad)
+    the largest motion of each axis between them: what the controller allows at
+    EASE_SPEED_FACTOR times the programmed speed (and, on the steps of the start and stop
+    ramps, at the TCP's own acceleration), or the best feasible baseline's or the reference's
+    own motion there where larger (:func:`rapidgen.fit.reference.motion_allowance`), so that a
+    program is slowed only where the baseline or the reference is.
     """
 
     task: Task
@@ -192,6 +198,7 @@ class TargetRules:
     ds: FloatArray
     cap: float | None
     lim: FloatArray
+    axis_lim: FloatArray
 
     def checks(self, q: FloatArray, ks: IntArray | None = None
                ) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_]]:
@@ -208,9 +215,13 @@ class TargetRules:
         return in_range, ratio_ok, base_ok
 
     def steps_ok(self, qa: FloatArray, qb: FloatArray, i: IntArray | int) -> NDArray[np.bool_]:
-        """Whether the step from joints qa at target i to qb at target i + 1 keeps ``lim``."""
+        """Whether the step from joints qa at target i to qb at target i + 1 keeps ``lim`` and
+        ``axis_lim``."""
         rate = _step_norm(qa, qb) / np.maximum(self.ds[i], 1e-6)
-        return np.asarray(np.nan_to_num(rate, nan=np.inf) <= self.lim[i], dtype=bool)
+        ok = np.nan_to_num(rate, nan=np.inf) <= self.lim[i]
+        d = np.nan_to_num(np.abs(_joint_diff(np.asarray(qb - qa, dtype=float))), nan=np.inf)
+        ok &= np.all(d <= np.asarray(self.axis_lim[i]), axis=-1)
+        return np.asarray(ok, dtype=bool)
 
 
 def target_rules(task: Task, s: FloatArray, cfx: int, phi_ref: FloatArray,
@@ -241,10 +252,16 @@ def target_rules(task: Task, s: FloatArray, cfx: int, phi_ref: FloatArray,
     else:
         cap = float(np.max(rate_ref)) if n > 1 else None
     lim = (np.maximum(cap, rate_ref) if cap is not None else np.full(max(n - 1, 0), np.inf))
+    base_q = best.q if best is not None and np.all(np.isfinite(best.q)) else None
+    axis_lim = np.zeros((max(n - 1, 0), 6))
+    if n > 1:
+        axis_lim = np.maximum(
+            motion_allowance(task, s, ds / DEFAULT_PROGRAM_SPEED, base_q),
+            np.abs(_joint_diff(np.diff(q_ref, axis=0))))
     # Relative slack for rounding only: the reference's own step is always allowed.
     return TargetRules(task=task, margin=margin, q_ref=q_ref, U_ref=task.manipulability(q_ref),
                        floors=[(b.U, b.feasible) for b in (baselines or {}).values()], ds=ds,
-                       cap=cap, lim=lim * (1 + 1e-9))
+                       cap=cap, lim=lim * (1 + 1e-9), axis_lim=axis_lim * (1 + 1e-9) + 1e-12)
 
 
 def choose_program(model: Model, task: Task, s: FloatArray, cfx: int, phi_ref: FloatArray,
