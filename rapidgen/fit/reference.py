@@ -316,7 +316,6 @@ _PHI_RATE_FACTOR = math.sqrt(6.0)
 #: that rule wherever some route within the axis speeds does, and breaks it as rarely and as
 #: little as it can elsewhere. As CAP_PENALTY, in units of the node cost.
 FAST_PENALTY = 200.0
-#: The share of the grid's slack (SLACK) that rule allows.
 #: The share of the grid's slack (SLACK) that rule allows: a quarter of one grid step's motion
 #: (measured on random panels: without it the 2-deg grid cannot turn phi where the oracle's
 #: 1-deg grid does, and U falls up to 14 % below the optimum that keeps the same rule; with
@@ -506,10 +505,11 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     baseline's joints at the points; a step on which an axis moves more than the controller
     allows at EASE_SPEED_FACTOR times the programmed speed, or ramps from or to standstill
     slower than the TCP's own ramp, and more than the baseline does there
-    (:func:`motion_allowance`), costs ``FAST_PENALTY`` times 1 + its excess (with the grid's
-    slack, as the axis speeds): the route is slow only where the baseline is, wherever a route
-    within the axis speeds can be. Raises :class:`UserError` naming the
-    first point and axis that stop the best branch when no branch reaches every point.
+    (:func:`motion_allowance`), costs ``FAST_PENALTY`` times 1 + its excess (with
+    ``FAST_SLACK`` of the grid's slack): the route is slow only where the baseline is, wherever
+    a route within the axis speeds can be (no such rule without ``base_q``). Raises
+    :class:`UserError` naming the first point and axis that stop the best branch when no
+    branch reaches every point.
     """
     from rapidgen.fit import ladder
 
@@ -528,8 +528,12 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     w = np.maximum(w, 1e-3)
     qd = np.asarray(task.robot.qd_max, dtype=float)
     dt_max = float(np.max(dt)) if dt.size else 0.0
-    fast_allow = (motion_allowance(task, s, dt, base_q).astype(np.float32) if n > 1
-                  else np.zeros((0, 6), dtype=np.float32))
+    # Without a feasible baseline there is no program whose speed the route must hold: the
+    # rule is off (measured on panel 3000: the bare 2x rule cost 15 % of U and the route was
+    # slower, not faster, as its ramps could not keep it).
+    fast_allow = (motion_allowance(task, s, dt, base_q).astype(np.float32)
+                  if n > 1 and base_q is not None and np.all(np.isfinite(base_q))
+                  else np.full((max(n - 1, 0), 6), np.inf, dtype=np.float32))
 
     def band_for(cap: float | None) -> int:
         # The joint speed norm bounds every axis speed, so a cap bounds phi's rate too.
@@ -640,15 +644,15 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         raise _with_largest_margin(exc, task, s, dt, n_grid, margin, qdot_cap, branches)
     grid_phi = phis[res.index[b, 0]] + step * np.cumsum(res.steps[b])
     cfx = int(branches[b])
-    phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap,
-                        fast_allow.astype(float))
+    rule = None if not np.all(np.isfinite(fast_allow)) else fast_allow.astype(float)
+    phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, rule)
     if ease:
         # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
         # takes at v1000 needs a quarter of the joint velocity change it takes at v500.
         f = EASE_SPEED_FACTOR
         phi = ease_corners(task, s, phi, cfx, margin, dt / f,
                            None if qdot_cap is None else f * qdot_cap,
-                           allow=fast_allow.astype(float))
+                           allow=rule)
     W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
     over_cap, over_speed = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)

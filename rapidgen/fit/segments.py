@@ -187,7 +187,8 @@ class TargetRules:
     EASE_SPEED_FACTOR times the programmed speed (and, on the steps of the start and stop
     ramps, at the TCP's own acceleration), or the best feasible baseline's or the reference's
     own motion there where larger (:func:`rapidgen.fit.reference.motion_allowance`), so that a
-    program is slowed only where the baseline or the reference is.
+    program is slowed only where the baseline or the reference is (inf when no baseline is
+    feasible).
     """
 
     task: Task
@@ -253,8 +254,9 @@ def target_rules(task: Task, s: FloatArray, cfx: int, phi_ref: FloatArray,
         cap = float(np.max(rate_ref)) if n > 1 else None
     lim = (np.maximum(cap, rate_ref) if cap is not None else np.full(max(n - 1, 0), np.inf))
     base_q = best.q if best is not None and np.all(np.isfinite(best.q)) else None
-    axis_lim = np.zeros((max(n - 1, 0), 6))
-    if n > 1:
+    # No feasible baseline, no speed to hold against: the rule is off (as in the reference).
+    axis_lim = np.full((max(n - 1, 0), 6), np.inf)
+    if n > 1 and base_q is not None:
         axis_lim = np.maximum(
             motion_allowance(task, s, ds / DEFAULT_PROGRAM_SPEED, base_q),
             np.abs(_joint_diff(np.diff(q_ref, axis=0))))
