@@ -18,10 +18,19 @@ rotation of a 1-deg grid on all 8 IK branches (closed-form IK of rapidgen.robot.
 U = |det J| of its Jacobian, not the fit's closed form), nodes only where every axis is the
 margin inside its range, and a plain dynamic programme over all pairs of nodes of neighbouring
 targets (no band) that maximises the sum of log U (the geometric mean of the paper's index)
-under the joint-speed rules: every axis within its rated speed at the programmed TCP speed and
+under the joint-speed rules: every axis within its rated speed at the programmed TCP speed,
 the joint speed norm per metre of path within the best constant rotation's peak (itself found
-by brute force on the same grid). Axes 4 and 6 are taken modulo a turn (their ranges exceed
-one), so the optimum is an upper bound where a route would wind axis 4 past +-200 deg.
+by brute force on the same grid), and, the program's promise to hold its speed up to twice
+the programmed one, every axis's step within its rated speed at ``FAST`` (2) times the
+programmed speed or the best constant's own step there where larger, and on the steps the
+start and stop ramps run along (``(FAST v)^2 / 2a`` from each end, a the TCP acceleration)
+within qdd / a per metre of path (its acceleration at the TCP's own) or the constant's largest
+|dq| / qdd there (:func:`_fast_steps`; the same rule as the fit's
+``rapidgen.fit.reference.motion_allowance``, written again here). Where no route keeps
+them, the rules are dropped one by one (that rule first, then the cap, then the axis speeds
+relaxed by factors of 2) and the row says which the optimum keeps. Axes 4 and 6 are taken
+modulo a turn (their ranges exceed one), so the optimum is an upper bound where a route would
+wind axis 4 past +-200 deg.
 
 Per panel it prints U(executed) / U(optimum) at the targets (geometric mean and worst target;
 the executed U is the controller log's manipulability at the end of each move), the share of

@@ -820,7 +820,13 @@ def format_report(out: FitOutcome, output: str | None = None) -> str:
                  f"{c['reference_worst_u']:.4f} m^3 at target {c['reference_worst_target']}; "
                  f"{'within the axis speeds' if ref.speed_limited else 'EXCEEDS axis speeds'}"
                  + (f", joint speed norm capped at {math.degrees(ref.qdot_cap):.0f} deg/s"
-                    if ref.qdot_cap else ""))
+                    if ref.qdot_cap else "")
+                 + (f"; every axis within what the controller allows at "
+                    f"{reference.EASE_SPEED_FACTOR:g}x the programmed speed, or the best "
+                    f"baseline's motion, "
+                    + (f"except at {ref.fast_steps} of {ref.steps} steps" if ref.fast_steps
+                       else "at every step")
+                    if ref.fast_steps is not None else ""))
     for b in ref.branches:
         if b.cfx != ref.cfx:
             lines.append(f"             cfx={b.cfx} lost: "

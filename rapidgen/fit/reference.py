@@ -363,6 +363,12 @@ class PathReference:
     speed_limited: bool
     qdot_cap: float | None
     speed_note: str = ""
+    #: Steps on which some axis moves more than :func:`motion_allowance` (what the controller
+    #: allows at EASE_SPEED_FACTOR times the programmed speed and on the ramps, or the best
+    #: feasible baseline's motion) plus the grid's slack; None when no baseline is feasible
+    #: (the rule is off). ``fast_steps`` of ``steps``.
+    fast_steps: int | None = None
+    steps: int = 0
 
     @property
     def worst(self) -> int:
@@ -507,7 +513,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     slower than the TCP's own ramp, and more than the baseline does there
     (:func:`motion_allowance`), costs ``FAST_PENALTY`` times 1 + its excess (with
     ``FAST_SLACK`` of the grid's slack): the route is slow only where the baseline is, wherever
-    a route within the axis speeds can be (no such rule without ``base_q``). Raises
+    a route within the axis speeds can be (no such rule without ``base_q``, nor where no route
+    keeps the axis speeds at the programmed speed). Raises
     :class:`UserError` naming the first point and axis that stop the best branch when no
     branch reaches every point.
     """
@@ -579,9 +586,13 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                 excess = np.max((dq - slack) / lim, axis=-1) - 1.0
                 cost += np.where(excess > 0, np.float32(SPEED_PENALTY) * (1 + excess), 0)
                 cost[~np.all(dq <= np.float32(np.pi / 2) + slack, axis=-1)] = np.inf
-            al = np.maximum(fast_allow[lo:hi], np.float32(1e-12))[:, None, None, None, :]
-            over = np.max((dq - np.float32(FAST_SLACK) * slack) / al, axis=-1) - 1.0
-            cost += np.where(over > 0, np.float32(FAST_PENALTY) * (1 + over), 0)
+            if stage < 2:
+                # Not when no route keeps the axis speeds at the programmed speed (stage 2):
+                # the route then turns faster anyway, and the rule only cost U (panel 3021:
+                # 0.63 of the optimum's geometric mean, which keeps the axis speeds at 2x).
+                al = np.maximum(fast_allow[lo:hi], np.float32(1e-12))[:, None, None, None, :]
+                over = np.max((dq - np.float32(FAST_SLACK) * slack) / al, axis=-1) - 1.0
+                cost += np.where(over > 0, np.float32(FAST_PENALTY) * (1 + over), 0)
             if qdot_cap is not None:
                 # No grid slack here: the cap is the baseline's own peak, which a program
                 # should not exceed at all; where the route must, it pays for every step.
@@ -631,6 +642,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # nothing more, so it is still found): first steps of phi up to STAGE2_WIDEN times what
     # the axis speeds allow (a path that needs a faster turn needs it at few steps, seldom much
     # faster), then any.
+    # Whether stage 1 found a route (the speed rule of FAST_PENALTY holds only then).
+    speed_ok = bool(np.any(np.isfinite(res.total)))
     if not np.any(np.isfinite(res.total)):
         res = run_live(STAGE2_WIDEN)
     if not np.any(np.isfinite(res.total)):
@@ -644,7 +657,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         raise _with_largest_margin(exc, task, s, dt, n_grid, margin, qdot_cap, branches)
     grid_phi = phis[res.index[b, 0]] + step * np.cumsum(res.steps[b])
     cfx = int(branches[b])
-    rule = None if not np.all(np.isfinite(fast_allow)) else fast_allow.astype(float)
+    rule = (None if not np.all(np.isfinite(fast_allow)) or not speed_ok
+            else fast_allow.astype(float))
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, rule)
     if ease:
         # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
@@ -666,9 +680,14 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                 f"{math.degrees(qdot_cap):.0f} deg/s: the reference exceeds it at "
                 f"{over_cap.size} of {n - 1} steps (first after path point "
                 f"{int(over_cap[0])})")
+    fast_steps = None
+    if rule is not None:
+        grid = np.abs(_wrap_diff(task.ik(s, phi + step, cfx) - q))
+        slack = FAST_SLACK * SLACK * np.fmax(grid[:-1], grid[1:])
+        fast_steps = int(np.sum(~(_axes_over(q, rule + slack) <= 1 + 1e-6)))
     return PathReference(cfx=cfx, s=s, phi=phi, grid_phi=grid_phi, W=W, U=U, q=q,
                          branches=outcomes, speed_limited=speed_limited, qdot_cap=qdot_cap,
-                         speed_note=note)
+                         speed_note=note, fast_steps=fast_steps, steps=max(n - 1, 0))
 
 
 def baseline_motion(q: FloatArray) -> FloatArray:
