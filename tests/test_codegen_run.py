@@ -610,7 +610,14 @@ def test_end_to_end_fit_generate_run_on_the_car_door(tmp_path: Path,
         if not variant:
             served = seg != BAKED
             assert served.any()
-            T_fit, _ = codegen.rewrite_poses(m, path.matrices())
+            if not m.extra_segments:
+                T_fit, _ = codegen.rewrite_poses(m, path.matrices())
+            else:  # each served target's pose is its own segment's p(s)
+                from rapidgen.fit.strategies import rotation_with_phi, task_for_model
+                s_t = codegen.task_coordinates(m, path.matrices())
+                T_fit = path.matrices().copy()
+                T_fit[:, :3, :3] = rotation_with_phi(task_for_model(m, ctrl.robot), s_t,
+                                                     -m.p_segment(s_t, np.maximum(seg, 0)))
             np.testing.assert_allclose(T_new[served], T_fit[served], atol=1e-9)
         ends = np.cumsum([mo.steps for mo in ctrl.motions]) - 1
         log = ctrl.joint_log()

@@ -208,6 +208,21 @@ def _reference_at_targets(task: Task, s_path: FloatArray, ref: reference.PathRef
     return TargetReference(cfx=ref.cfx, phi=phi, U=U, q=q, feasible=ok)
 
 
+def _fast_words(ref: reference.PathReference) -> str:
+    """The report's words on the reference's motion rule (:func:`reference.motion_allowance`)."""
+    if ref.fast_steps is None:
+        return ""
+    rule = (f"every axis within what the controller allows at "
+            f"{reference.EASE_SPEED_FACTOR:g}x the programmed speed, or the best baseline's "
+            "motion")
+    if ref.fast_steps < 0:
+        return (f"; no route keeps {rule} within {reference.FAST_U_COST:.0%} of U: "
+                "not held")
+    if ref.fast_steps:
+        return f"; {rule}, except at {ref.fast_steps} of {ref.steps} steps"
+    return f"; {rule}, at every step"
+
+
 def reference_and_baselines(task: Task, path: TaskPath, s_path: FloatArray, phi_own: FloatArray,
                             speed: float = reference.DEFAULT_PROGRAM_SPEED,
                             branches: tuple[int, ...] | None = None,
@@ -821,12 +836,7 @@ def format_report(out: FitOutcome, output: str | None = None) -> str:
                  f"{'within the axis speeds' if ref.speed_limited else 'EXCEEDS axis speeds'}"
                  + (f", joint speed norm capped at {math.degrees(ref.qdot_cap):.0f} deg/s"
                     if ref.qdot_cap else "")
-                 + (f"; every axis within what the controller allows at "
-                    f"{reference.EASE_SPEED_FACTOR:g}x the programmed speed, or the best "
-                    f"baseline's motion, "
-                    + (f"except at {ref.fast_steps} of {ref.steps} steps" if ref.fast_steps
-                       else "at every step")
-                    if ref.fast_steps is not None else ""))
+                 + _fast_words(ref))
     for b in ref.branches:
         if b.cfx != ref.cfx:
             lines.append(f"             cfx={b.cfx} lost: "

@@ -310,12 +310,10 @@ CHUNK = 256
 #: Lower bound of the norm of dq/dphi (rad/rad): J_w n = z_tcp with unit z and columns of J_w
 #: unit vectors gives |n| >= 1/sqrt(6); so phi turns at most sqrt(6) times the fastest axis.
 _PHI_RATE_FACTOR = math.sqrt(6.0)
-#: Cost of a step of the route on which some axis moves more than the controller allows at
-#: EASE_SPEED_FACTOR times the programmed speed and more than the best feasible baseline moves
-#: it at that step (:func:`axis_allowance`), times 1 + the excess (relative): the route keeps
-#: that rule wherever some route within the axis speeds does, and breaks it as rarely and as
-#: little as it can elsewhere. As CAP_PENALTY, in units of the node cost.
-FAST_PENALTY = 200.0
+#: The largest share of the route's geometric-mean W the motion rule may cost: beyond it the
+#: route is computed without the rule (panel 29: the 2-deg grid kept it, up to its slack, at
+#: 15 % of U, where the brute-force optimum's 1-deg grid finds no route keeping it at all).
+FAST_U_COST = 0.01
 #: The share of the grid's slack (SLACK) that rule allows: a quarter of one grid step's motion
 #: (measured on random panels: without it the 2-deg grid cannot turn phi where the oracle's
 #: 1-deg grid does, and U falls up to 14 % below the optimum that keeps the same rule; with
@@ -366,7 +364,9 @@ class PathReference:
     #: Steps on which some axis moves more than :func:`motion_allowance` (what the controller
     #: allows at EASE_SPEED_FACTOR times the programmed speed and on the ramps, or the best
     #: feasible baseline's motion) plus the grid's slack; None when no baseline is feasible
-    #: (the rule is off). ``fast_steps`` of ``steps``.
+    #: (the rule is off), -1 when no route keeps the rule within FAST_U_COST of U (the route
+    #: is computed without it).
+    #: ``fast_steps`` of ``steps``.
     fast_steps: int | None = None
     steps: int = 0
 
@@ -511,10 +511,11 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     baseline's joints at the points; a step on which an axis moves more than the controller
     allows at EASE_SPEED_FACTOR times the programmed speed, or ramps from or to standstill
     slower than the TCP's own ramp, and more than the baseline does there
-    (:func:`motion_allowance`), costs ``FAST_PENALTY`` times 1 + its excess (with
-    ``FAST_SLACK`` of the grid's slack): the route is slow only where the baseline is, wherever
-    a route within the axis speeds can be (no such rule without ``base_q``, nor where no route
-    keeps the axis speeds at the programmed speed). Raises
+    (:func:`motion_allowance`) plus ``FAST_SLACK`` of the grid's slack, is not allowed: the
+    route is slow only where the baseline is. Where no route keeps that rule, or keeping it
+    costs more than ``FAST_U_COST`` of the geometric-mean W (and without ``base_q``), the
+    route is computed without it, as the brute-force optimum of benchmarks/random_panels.py
+    drops it where no route keeps it. Raises
     :class:`UserError` naming the first point and axis that stop the best branch when no
     branch reaches every point.
     """
@@ -537,7 +538,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     dt_max = float(np.max(dt)) if dt.size else 0.0
     # Without a feasible baseline there is no program whose speed the route must hold: the
     # rule is off (measured on panel 3000: the bare 2x rule cost 15 % of U and the route was
-    # slower, not faster, as its ramps could not keep it).
+    # slower, not faster; the oracle has no such rule there either).
     fast_allow = (motion_allowance(task, s, dt, base_q).astype(np.float32)
                   if n > 1 and base_q is not None and np.all(np.isfinite(base_q))
                   else np.full((max(n - 1, 0), 6), np.inf, dtype=np.float32))
@@ -549,10 +550,12 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         return max(1, min(h, n_grid // 2))
 
     def run(stage: int, band_cap: float | None, widen: int = 1,
-            branches: tuple[int, ...] = branches) -> tuple[ladder.LadderResult, _Nodes]:
-        """Stage 1: the axis speeds kept, the cap a penalty, phi steps within what
-        ``band_cap`` (rad/s) allows; 2: both penalties (steps up to a quarter turn per axis),
-        phi steps within ``widen`` times what the axis speeds allow (at most half a turn)."""
+            branches: tuple[int, ...] = branches, fast: bool = False
+            ) -> tuple[ladder.LadderResult, _Nodes]:
+        """Stage 1: the axis speeds kept (with ``fast``, the motion allowance too), the cap a
+        penalty, phi steps within what ``band_cap`` (rad/s) allows; 2: both penalties (steps
+        up to a quarter turn per axis), phi steps within ``widen`` times what the axis speeds
+        allow (at most half a turn)."""
         nodes = _Nodes(task, s, phis, margin, branches, w)
         offs = ladder.band(band_for(band_cap) if stage < 2
                            else min(widen * band_for(None), n_grid // 2))
@@ -586,13 +589,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                 excess = np.max((dq - slack) / lim, axis=-1) - 1.0
                 cost += np.where(excess > 0, np.float32(SPEED_PENALTY) * (1 + excess), 0)
                 cost[~np.all(dq <= np.float32(np.pi / 2) + slack, axis=-1)] = np.inf
-            if stage < 2:
-                # Not when no route keeps the axis speeds at the programmed speed (stage 2):
-                # the route then turns faster anyway, and the rule only cost U (panel 3021:
-                # 0.63 of the optimum's geometric mean, which keeps the axis speeds at 2x).
-                al = np.maximum(fast_allow[lo:hi], np.float32(1e-12))[:, None, None, None, :]
-                over = np.max((dq - np.float32(FAST_SLACK) * slack) / al, axis=-1) - 1.0
-                cost += np.where(over > 0, np.float32(FAST_PENALTY) * (1 + over), 0)
+            if fast:
+                al = fast_allow[lo:hi][:, None, None, None, :]
+                cost[~np.all(dq <= al + np.float32(FAST_SLACK) * slack, axis=-1)] = np.inf
             if qdot_cap is not None:
                 # No grid slack here: the cap is the baseline's own peak, which a program
                 # should not exceed at all; where the route must, it pays for every step.
@@ -619,7 +618,29 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
 
     # The band of phi steps first from the cap (a step of phi beyond it would exceed the cap
     # anyway; the narrow band is what keeps a long path fast).
+    rule_on = bool(n > 1 and np.all(np.isfinite(fast_allow)))
     res, nodes1 = run(1, qdot_cap)
+    fast_kept = False
+    if rule_on and np.any(np.isfinite(res.total)):
+        # The motion rule is kept where it costs at most FAST_U_COST of the geometric mean
+        # of W (the totals are n times the mean node cost -log W, plus penalties).
+        # A branch's route with the rule costs at least its route without it: only the
+        # branches within that budget of the best are tried (most paths: one).
+        budget = -n * math.log(1 - FAST_U_COST)
+        t_free = float(np.min(res.total))
+        near = [k for k in range(len(branches)) if res.total[k] <= t_free + budget]
+        held, _ = run(1, qdot_cap, branches=tuple(branches[k] for k in near), fast=True)
+        k_best = int(np.argmin(held.total))
+        if float(held.total[k_best]) <= t_free + budget:
+            # The other branches keep their routes without the rule: each costs more than
+            # the best with it, so the winner stays one that keeps it.
+            total, index, steps = res.total.copy(), res.index.copy(), res.steps.copy()
+            kk = np.asarray(near)
+            total[kk], index[kk], steps[kk] = held.total, held.index, held.steps
+            blocked = res.blocked.copy()
+            blocked[kk] = held.blocked
+            res = ladder.LadderResult(index=index, steps=steps, total=total, blocked=blocked)
+            fast_kept = True
     # The later stages only on the branches with a usable node at every point (the others
     # have no route at any speed); the result is put back on every branch.
     live = tuple(b for b, dead in zip(branches, nodes1.dead, strict=True) if not dead)
@@ -642,8 +663,6 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # nothing more, so it is still found): first steps of phi up to STAGE2_WIDEN times what
     # the axis speeds allow (a path that needs a faster turn needs it at few steps, seldom much
     # faster), then any.
-    # Whether stage 1 found a route (the speed rule of FAST_PENALTY holds only then).
-    speed_ok = bool(np.any(np.isfinite(res.total)))
     if not np.any(np.isfinite(res.total)):
         res = run_live(STAGE2_WIDEN)
     if not np.any(np.isfinite(res.total)):
@@ -657,8 +676,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         raise _with_largest_margin(exc, task, s, dt, n_grid, margin, qdot_cap, branches)
     grid_phi = phis[res.index[b, 0]] + step * np.cumsum(res.steps[b])
     cfx = int(branches[b])
-    rule = (None if not np.all(np.isfinite(fast_allow)) or not speed_ok
-            else fast_allow.astype(float))
+    rule = fast_allow.astype(float) if fast_kept else None
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, rule)
     if ease:
         # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
@@ -680,7 +698,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                 f"{math.degrees(qdot_cap):.0f} deg/s: the reference exceeds it at "
                 f"{over_cap.size} of {n - 1} steps (first after path point "
                 f"{int(over_cap[0])})")
-    fast_steps = None
+    fast_steps = -1 if rule_on and not fast_kept else None
     if rule is not None:
         grid = np.abs(_wrap_diff(task.ik(s, phi + step, cfx) - q))
         slack = FAST_SLACK * SLACK * np.fmax(grid[:-1], grid[1:])
