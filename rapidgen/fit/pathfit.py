@@ -219,6 +219,19 @@ def _moves_in_range(task: Task, s_path: FloatArray, tgt: TargetReference) -> boo
     phi = tgt.phi[:-1, None] * (1 - u[..., 0]) + tgt.phi[1:, None] * u[..., 0]
     q = task.ik(s, phi, tgt.cfx)
     return bool(np.all(within_limits(task.robot, q, 0.0)))
+def _fast_words(ref: reference.PathReference) -> str:
+    """The report's words on the reference's motion rule (:func:`reference.motion_allowance`)."""
+    if ref.fast_steps is None:
+        return ""
+    rule = (f"every axis within what the controller allows at "
+            f"{reference.EASE_SPEED_FACTOR:g}x the programmed speed, or the best baseline's "
+            "motion")
+    if ref.fast_steps < 0:
+        return (f"; no route keeps {rule} within {reference.FAST_U_COST:.0%} of U: "
+                "not held")
+    if ref.fast_steps:
+        return f"; {rule}, except at {ref.fast_steps} of {ref.steps} steps"
+    return f"; {rule}, at every step"
 
 
 def reference_and_baselines(task: Task, path: TaskPath, s_path: FloatArray, phi_own: FloatArray,
@@ -245,14 +258,16 @@ def reference_and_baselines(task: Task, path: TaskPath, s_path: FloatArray, phi_
                     for k, b in bl.items()}
         best = baselines_mod.best_feasible(bl)
         cap = None
+        base_q = None
         if best is not None and bl_dense[best.name].all_feasible:
             peak = baselines_mod.peak_joint_speed(bl_dense[best.name].q, dt)
             cap = peak if math.isfinite(peak) and peak > 0 else None
+            base_q = bl_dense[best.name].q
         t2 = time.perf_counter()
         timings["baselines_s"] += t2 - t1 + (t1 - t0 if timings["baselines_s"] == 0 else 0)
         try:
             ref = reference.path_reference(task, s_dense, dt, margin=margin, qdot_cap=cap,
-                                           branches=branches or tuple(range(8)))
+                                           branches=branches or tuple(range(8)), base_q=base_q)
         except UserError as exc:
             raise UserError(_name_point(exc.message, path, tau)) from None
         tgt = _reference_at_targets(task, s_path, ref, tau, margin)
@@ -263,7 +278,7 @@ def reference_and_baselines(task: Task, path: TaskPath, s_path: FloatArray, phi_
             # refinement; it hugs the margin less).
             ref = reference.path_reference(task, s_dense, dt, margin=margin, qdot_cap=cap,
                                            branches=branches or tuple(range(8)),
-                                           refine_step=None)
+                                           refine_step=None, base_q=base_q)
             tgt = _reference_at_targets(task, s_path, ref, tau, margin)
         timings["reference_s"] += time.perf_counter() - t2
         missing = np.setdiff1d(np.flatnonzero(~tgt.feasible).astype(float), tau)
@@ -840,7 +855,8 @@ def format_report(out: FitOutcome, output: str | None = None) -> str:
                  f"{c['reference_worst_u']:.4f} m^3 at target {c['reference_worst_target']}; "
                  f"{'within the axis speeds' if ref.speed_limited else 'EXCEEDS axis speeds'}"
                  + (f", joint speed norm capped at {math.degrees(ref.qdot_cap):.0f} deg/s"
-                    if ref.qdot_cap else ""))
+                    if ref.qdot_cap else "")
+                 + _fast_words(ref))
     for b in ref.branches:
         if b.cfx != ref.cfx:
             lines.append(f"             cfx={b.cfx} lost: "

@@ -312,6 +312,15 @@ CHUNK = 256
 #: Lower bound of the norm of dq/dphi (rad/rad): J_w n = z_tcp with unit z and columns of J_w
 #: unit vectors gives |n| >= 1/sqrt(6); so phi turns at most sqrt(6) times the fastest axis.
 _PHI_RATE_FACTOR = math.sqrt(6.0)
+#: The largest share of the route's geometric-mean W the motion rule may cost: beyond it the
+#: route is computed without the rule (panel 29: the 2-deg grid kept it, up to its slack, at
+#: 15 % of U, where the brute-force optimum's 1-deg grid finds no route keeping it at all).
+FAST_U_COST = 0.01
+#: The share of the grid's slack (SLACK) that rule allows: a quarter of one grid step's motion
+#: (measured on random panels: without it the 2-deg grid cannot turn phi where the oracle's
+#: 1-deg grid does, and U falls up to 14 % below the optimum that keeps the same rule; with
+#: the whole slack the route turns an axis up to 1.1x what the controller allows at v1000).
+FAST_SLACK = 0.5
 
 AXIS_NAMES = ("axis 1", "axis 2", "axis 3", "axis 4", "axis 5", "axis 6")
 
@@ -354,6 +363,14 @@ class PathReference:
     speed_limited: bool
     qdot_cap: float | None
     speed_note: str = ""
+    #: Steps on which some axis moves more than :func:`motion_allowance` (what the controller
+    #: allows at EASE_SPEED_FACTOR times the programmed speed and on the ramps, or the best
+    #: feasible baseline's motion) plus the grid's slack; None when no baseline is feasible
+    #: (the rule is off), -1 when no route keeps the rule within FAST_U_COST of U (the route
+    #: is computed without it).
+    #: ``fast_steps`` of ``steps``.
+    fast_steps: int | None = None
+    steps: int = 0
 
     @property
     def worst(self) -> int:
@@ -422,16 +439,19 @@ def _step_motion(raw: NDArray[Any]) -> NDArray[Any]:
 
 
 def band_rules(task: Task, dt: FloatArray, margin: float, weights: FloatArray,
-               qdot_cap: float | None, stage: int, slack_scale: float = 1.0
-               ) -> tuple[Any, Any]:
+               qdot_cap: float | None, stage: int, slack_scale: float = 1.0,
+               allow: FloatArray | None = None) -> tuple[Any, Any]:
     """(node_cost, step_cost) of :func:`rapidgen.fit.refine.refine_route`: the node cost and
     the edge rule of :func:`path_reference` (``dt[N - 1]`` s, ``margin`` rad, ``weights[N]``
     the arc-length weights, ``qdot_cap`` rad/s, ``stage``), the cap kept strictly; the slack
     is ``slack_scale`` times ``SLACK`` of the band grid's step motion (the coarse grid's step
     over the band's: the refinement keeps the coarse pass's rule, so that no refined route
-    costs more than the coarse one it refines)."""
+    costs more than the coarse one it refines). ``allow[N - 1, 6]`` (rad): the motion rule of
+    :func:`motion_allowance` where the coarse pass kept it."""
     qd = np.asarray(task.robot.qd_max, dtype=float)
     d = np.asarray(dt, dtype=np.float32).reshape(-1)[:, None, None]
+    al = (None if allow is None
+          else np.asarray(allow, dtype=np.float32)[:, None, None, :])
     w = np.asarray(weights, dtype=float)[:, None]
 
     def node_cost(q: FloatArray) -> FloatArray:
@@ -440,14 +460,14 @@ def band_rules(task: Task, dt: FloatArray, margin: float, weights: FloatArray,
     def step_cost(qa: FloatArray, qb: FloatArray, motion: FloatArray) -> NDArray[np.float32]:
         dq = _step_motion((qb - qa).astype(np.float32))
         return edge_cost(dq, (SLACK * slack_scale * motion).astype(np.float32), d, qd,
-                         qdot_cap, stage)
+                         qdot_cap, stage, allow=al)
 
     return node_cost, step_cost
 
 
 def edge_cost(dq: NDArray[np.float32], slack: NDArray[np.float32], dt: NDArray[np.float32],
-              qd: FloatArray, qdot_cap: float | None, stage: int, cap_slack: bool = False
-              ) -> NDArray[np.float32]:
+              qd: FloatArray, qdot_cap: float | None, stage: int, cap_slack: bool = False,
+              allow: NDArray[np.float32] | None = None) -> NDArray[np.float32]:
     """The reference's rule for one step between neighbouring points (the coarse ladder and
     its refinement, :mod:`rapidgen.fit.refine`, both use it): cost of edges with joint motion
     dq[..., 6] (rad, :func:`_joint_diff`), the grid's slack[..., 6] (rad) and dt[...] (s,
@@ -457,7 +477,9 @@ def edge_cost(dq: NDArray[np.float32], slack: NDArray[np.float32], dt: NDArray[n
     (rad/s), a step above the joint-speed-norm cap costs ``CAP_PENALTY`` times its ratio; with
     ``cap_slack`` the cap too allows the slack (its norm): the coarse pass, whose 2-deg nodes
     cannot follow a route that runs close to the cap, so that the refinement (which keeps the
-    cap strictly) can find it near the coarse route."""
+    cap strictly) can find it near the coarse route. Given ``allow[..., 6]`` (rad, the motion
+    allowance of :func:`motion_allowance`, broadcast against dq), a step on which an axis moves
+    more than its allowance plus ``FAST_SLACK`` of the slack is not allowed."""
     lim = qd.astype(np.float32) * dt[..., None]
     cost = np.zeros(dq.shape[:-1], dtype=np.float32)
     if stage < 2:
@@ -466,6 +488,8 @@ def edge_cost(dq: NDArray[np.float32], slack: NDArray[np.float32], dt: NDArray[n
         excess = np.max((dq - slack) / lim, axis=-1) - 1.0
         cost += np.where(excess > 0, np.float32(SPEED_PENALTY) * (1 + excess), 0)
         cost[~np.all(dq <= np.float32(np.pi / 2) + slack, axis=-1)] = np.inf
+    if allow is not None:
+        cost[~np.all(dq <= allow + np.float32(FAST_SLACK) * slack, axis=-1)] = np.inf
     if qdot_cap is not None:
         # No grid slack here: the cap is the baseline's own peak, which a program
         # should not exceed at all; where the route must, it pays for every step.
@@ -540,7 +564,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                    branches: tuple[int, ...] = tuple(range(8)),
                    smooth_length: float = SMOOTH_LENGTH, _probe: bool = False,
                    ease: bool = True, refine_step: float | None = REFINE_STEP,
-                   _cap_slack: bool | None = None) -> PathReference:
+                   _cap_slack: bool | None = None, base_q: FloatArray | None = None
+                   ) -> PathReference:
     """The best smooth phi along the path s[N, 5] (m, rad) on every IK branch; the best branch.
 
     ``dt[N - 1]`` (s): the time between neighbouring points at the programmed TCP speed. Nodes
@@ -558,9 +583,18 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     about it (:mod:`rapidgen.fit.refine`, the same rules; the coarse pass lets the cap take its
     grid slack for that, the refinement keeps the cap strictly) and the best refined total
     wins. It is then smoothed with a Gaussian of ``smooth_length`` (m) of arc length where that
-    keeps every axis within the margin and no step above the cap. Raises :class:`UserError`
-    naming the first point and axis that stop the best branch when no branch reaches every
-    point.
+    keeps every axis within the margin and no step above the cap. ``base_q[N, 6]`` (rad): the
+    best feasible
+    baseline's joints at the points; a step on which an axis moves more than the controller
+    allows at EASE_SPEED_FACTOR times the programmed speed, or ramps from or to standstill
+    slower than the TCP's own ramp, and more than the baseline does there
+    (:func:`motion_allowance`) plus ``FAST_SLACK`` of the grid's slack, is not allowed: the
+    route is slow only where the baseline is. Where no route keeps that rule, or keeping it
+    costs more than ``FAST_U_COST`` of the geometric-mean W (and without ``base_q``), the
+    route is computed without it, as the brute-force optimum of benchmarks/random_panels.py
+    drops it where no route keeps it. Raises
+    :class:`UserError` naming the first point and axis that stop the best branch when no
+    branch reaches every point.
     """
     from rapidgen.fit import ladder
 
@@ -581,6 +615,12 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     w = np.maximum(w, 1e-3)
     qd = np.asarray(task.robot.qd_max, dtype=float)
     dt_max = float(np.max(dt)) if dt.size else 0.0
+    # Without a feasible baseline there is no program whose speed the route must hold: the
+    # rule is off (measured on panel 3000: the bare 2x rule cost 15 % of U and the route was
+    # slower, not faster; the oracle has no such rule there either).
+    fast_allow = (motion_allowance(task, s, dt, base_q).astype(np.float32)
+                  if n > 1 and base_q is not None and np.all(np.isfinite(base_q))
+                  else np.full((max(n - 1, 0), 6), np.inf, dtype=np.float32))
 
     def band_for(cap: float | None) -> int:
         # The joint speed norm bounds every axis speed, so a cap bounds phi's rate too.
@@ -589,11 +629,12 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         return max(1, min(h, n_grid // 2))
 
     def run(stage: int, band_cap: float | None, widen: int = 1,
-            branches: tuple[int, ...] = branches, cap_slack: bool = _cap_slack
-            ) -> tuple[ladder.LadderResult, _Nodes]:
-        """Stage 1: the axis speeds kept, the cap a penalty, phi steps within what
-        ``band_cap`` (rad/s) allows; 2: both penalties (steps up to a quarter turn per axis),
-        phi steps within ``widen`` times what the axis speeds allow (at most half a turn)."""
+            branches: tuple[int, ...] = branches, cap_slack: bool = _cap_slack,
+            fast: bool = False) -> tuple[ladder.LadderResult, _Nodes]:
+        """Stage 1: the axis speeds kept (with ``fast``, the motion allowance too), the cap a
+        penalty, phi steps within what ``band_cap`` (rad/s) allows; 2: both penalties (steps
+        up to a quarter turn per axis), phi steps within ``widen`` times what the axis speeds
+        allow (at most half a turn)."""
         nodes = _Nodes(task, s, phis, margin, branches, w)
         offs = ladder.band(band_for(band_cap) if stage < 2
                            else min(widen * band_for(None), n_grid // 2))
@@ -619,8 +660,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             dq = _step_motion(qb[:, :, :, None, :] - qa[:, :, src, :])
             slack = SLACK * np.fmax(grid, np.roll(grid, 1, axis=2))[:, :, src, :]
             d = dt[lo:hi].astype(np.float32)[:, None, None, None]
+            al = fast_allow[lo:hi][:, None, None, None, :] if fast else None
             out[:, alive] = edge_cost(dq, slack, d, qd, qdot_cap, stage,
-                                      cap_slack=cap_slack)
+                                      cap_slack=cap_slack, allow=al)
             return out
 
         def edges(i: int) -> NDArray[np.float32]:
@@ -640,7 +682,29 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
 
     # The band of phi steps first from the cap (a step of phi beyond it would exceed the cap
     # anyway; the narrow band is what keeps a long path fast).
+    rule_on = bool(n > 1 and np.all(np.isfinite(fast_allow)))
     res, nodes1 = run(1, qdot_cap)
+    fast_kept = False
+    if rule_on and np.any(np.isfinite(res.total)):
+        # The motion rule is kept where it costs at most FAST_U_COST of the geometric mean
+        # of W (the totals are n times the mean node cost -log W, plus penalties).
+        # A branch's route with the rule costs at least its route without it: only the
+        # branches within that budget of the best are tried (most paths: one).
+        budget = -n * math.log(1 - FAST_U_COST)
+        t_free = float(np.min(res.total))
+        near = [k for k in range(len(branches)) if res.total[k] <= t_free + budget]
+        held, _ = run(1, qdot_cap, branches=tuple(branches[k] for k in near), fast=True)
+        k_best = int(np.argmin(held.total))
+        if float(held.total[k_best]) <= t_free + budget:
+            # The other branches keep their routes without the rule: each costs more than
+            # the best with it, so the winner stays one that keeps it.
+            total, index, steps = res.total.copy(), res.index.copy(), res.steps.copy()
+            kk = np.asarray(near)
+            total[kk], index[kk], steps[kk] = held.total, held.index, held.steps
+            blocked = res.blocked.copy()
+            blocked[kk] = held.blocked
+            res = ladder.LadderResult(index=index, steps=steps, total=total, blocked=blocked)
+            fast_kept = True
     # The later stages only on the branches with a usable node at every point (the others
     # have no route at any speed); the result is put back on every branch.
     live = tuple(b for b, dead in zip(branches, nodes1.dead, strict=True) if not dead)
@@ -683,7 +747,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         def route(r: ladder.LadderResult, k: int) -> FloatArray:
             return np.asarray(phis[r.index[k, 0]] + step * np.cumsum(r.steps[k]), dtype=float)
 
-        rules = band_rules(task, dt, margin, w, qdot_cap, stage, step / refine_step)
+        rules = band_rules(task, dt, margin, w, qdot_cap, stage, step / refine_step,
+                           allow=fast_allow.astype(float) if fast_kept and stage < 2 else None)
 
         def refined(r: ladder.LadderResult, k: int) -> tuple[FloatArray, float] | None:
             return refine.refine_route(task, s, route(r, k), int(branches[k]), *rules,
@@ -697,22 +762,22 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         coarse_cands: list[tuple[float, FloatArray, int, float]] = []
         failed: list[int] = []
         for k in range(len(branches)):
-            total = float(res.total[k])
-            if not math.isfinite(total):
+            t_k = float(res.total[k])
+            if not math.isfinite(t_k):
                 continue
             got = refined(res, k)
             if got is not None:
                 cands.append((got[1], got[0], int(branches[k]), refine_step))
-            if _cap_slack and (got is None or got[1] > total * (1 + 1e-9) + 1e-9):
+            if _cap_slack and (got is None or got[1] > t_k * (1 + 1e-9) + 1e-9):
                 failed.append(k)
             else:
-                coarse_cands.append((total, route(res, k), int(branches[k]), step))
+                coarse_cands.append((t_k, route(res, k), int(branches[k]), step))
         if failed:
             # Those branches' coarse pass again with the cap kept strictly (its slack let
             # the coarse route run above the cap), and refined.
             sub = tuple(branches[k] for k in failed)
             strict, _ = run(stage, qdot_cap if stage < 2 else None, widen, sub,
-                            cap_slack=False)
+                            cap_slack=False, fast=fast_kept and stage < 2)
             for j, k in enumerate(failed):
                 if not math.isfinite(float(strict.total[j])):
                     continue
@@ -728,13 +793,15 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         if cands:
             # The rules (and their slack, _route_excess below) are the coarse grid's.
             _, grid_phi, cfx, _ = min(cands, key=lambda c: c[0])
-    phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap)
+    rule = fast_allow.astype(float) if fast_kept else None
+    phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, rule)
     if ease:
         # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
         # takes at v1000 needs a quarter of the joint velocity change it takes at v500.
         f = EASE_SPEED_FACTOR
         phi = ease_corners(task, s, phi, cfx, margin, dt / f,
-                           None if qdot_cap is None else f * qdot_cap)
+                           None if qdot_cap is None else f * qdot_cap,
+                           allow=rule)
     W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
     over_cap, over_speed = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)
@@ -748,9 +815,86 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                 f"{math.degrees(qdot_cap):.0f} deg/s: the reference exceeds it at "
                 f"{over_cap.size} of {n - 1} steps (first after path point "
                 f"{int(over_cap[0])})")
+    fast_steps = -1 if rule_on and not fast_kept else None
+    if rule is not None:
+        grid = np.abs(_wrap_diff(task.ik(s, phi + step, cfx) - q))
+        slack = FAST_SLACK * SLACK * np.fmax(grid[:-1], grid[1:])
+        fast_steps = int(np.sum(~(_axes_over(q, rule + slack) <= 1 + 1e-6)))
     return PathReference(cfx=cfx, s=s, phi=phi, grid_phi=grid_phi, W=W, U=U, q=q,
                          branches=outcomes, speed_limited=speed_limited, qdot_cap=qdot_cap,
-                         speed_note=note)
+                         speed_note=note, fast_steps=fast_steps, steps=max(n - 1, 0))
+
+
+def baseline_motion(q: FloatArray) -> FloatArray:
+    """|dq| per step and axis (rad) [N - 1, 6] of a baseline's joints q[N, 6] (rad): axes 4
+    and 6 by the shorter way round (a baseline's IK values may wrap there; it is continuous)."""
+    d = np.diff(np.asarray(q, dtype=float), axis=0)
+    d[:, [3, 5]] = _wrap_diff(d[:, [3, 5]])
+    return np.asarray(np.abs(d), dtype=float)
+
+
+def axis_allowance(qd_max: FloatArray, dt: FloatArray, base_q: FloatArray | None = None,
+                   factor: float | None = None) -> FloatArray:
+    """The joint motion (rad) [N - 1, 6] each axis may make between neighbours dt[N - 1] (s)
+    apart at the programmed speed: what the controller allows at ``factor`` times that speed
+    (qd_max / factor * dt, qd_max rad/s; a program run faster than planned still holds its
+    speed), or the motion of the best feasible baseline ``base_q[N, 6]`` (rad) at that step
+    where that is larger (a route is as slow there as the baseline, not slower). ``factor``
+    defaults to :data:`EASE_SPEED_FACTOR`, the speed the reference's corners are eased for."""
+    f = EASE_SPEED_FACTOR if factor is None else factor
+    lim = np.asarray(qd_max, dtype=float)[None, :] * np.asarray(dt, dtype=float)[:, None] / f
+    if base_q is not None and np.all(np.isfinite(base_q)):
+        lim = np.maximum(lim, baseline_motion(base_q))
+    return np.asarray(lim, dtype=float)
+
+
+def ramp_allowance(robot: Any, s: FloatArray, dt: FloatArray, base_q: FloatArray | None = None,
+                   factor: float | None = None) -> FloatArray:
+    """The joint motion (rad) [N - 1, 6] each axis may make on the steps of s[N, 5] (m, rad)
+    along which the controller ramps from standstill at the start and to it at the stop, at
+    ``factor`` (default :data:`EASE_SPEED_FACTOR`) times the programmed speed (dt[N - 1] s
+    between neighbours); inf on the other steps. The TCP accelerates at the robot's TCP
+    acceleration a unless an axis's acceleration |dq_i/ds| * a exceeds its limit; so the ramp is
+    no longer than the TCP's own where every axis keeps |dq_i| <= qdd_i / a * ds, and no longer
+    than the best feasible baseline's (``base_q[N, 6]``, rad) where max_i |dq_i| / (qdd_i ds)
+    stays within the baseline's on that step. The ramp runs over (factor v)^2 / (2 a) of path
+    at each end (v = ds / dt), at least one step."""
+    f = EASE_SPEED_FACTOR if factor is None else factor
+    n = s.shape[0]
+    out = np.full((max(n - 1, 0), 6), np.inf)
+    if n < 2:
+        return out
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    a = max(float(robot.tcp_acc_max), 1e-9)
+    qdd = np.asarray(robot.qdd_max, dtype=float)
+    v = f * ds / np.maximum(np.asarray(dt, dtype=float), 1e-12)
+    ramp = np.max(v) ** 2 / (2 * a)
+    start = np.concatenate([[0.0], np.cumsum(ds)[:-1]])   # arc length at each step's start
+    end = np.cumsum(ds)[-1] - np.cumsum(ds)                # from each step's end to the stop
+    on = (start <= ramp) | (end <= ramp)
+    on[0] = on[-1] = True
+    r = np.full(n - 1, 1.0 / a)                            # s^2/m: |dq_i| / (qdd_i ds)
+    if base_q is not None and np.all(np.isfinite(base_q)):
+        r_base = np.max(baseline_motion(base_q) / qdd[None, :], axis=1) / np.maximum(ds, 1e-9)
+        r = np.maximum(r, r_base)
+    out[on] = qdd[None, :] * (r * ds)[on, None]
+    return out
+
+
+def motion_allowance(task: Task, s: FloatArray, dt: FloatArray,
+                     base_q: FloatArray | None = None) -> FloatArray:
+    """Per step of s[N, 5] and axis (rad) [N - 1, 6]: the joint motion a route may make without
+    the controller slowing it where the best feasible baseline ``base_q[N, 6]`` is not, the
+    smaller of :func:`axis_allowance` and :func:`ramp_allowance`."""
+    return np.minimum(axis_allowance(task.robot.qd_max, dt, base_q),
+                      ramp_allowance(task.robot, s, dt, base_q))
+
+
+def _axes_over(q: FloatArray, allow: FloatArray) -> FloatArray:
+    """Per step of q[N, 6] (rad): the largest axis motion over its ``allow[N - 1, 6]`` (rad)."""
+    dq = np.abs(_joint_diff(np.diff(q, axis=0)))
+    return np.asarray(np.nan_to_num(np.max(dq / np.maximum(allow, 1e-12), axis=1), nan=np.inf),
+                      dtype=float)
 
 
 def _step_rate(q: FloatArray, dt: FloatArray) -> FloatArray:
@@ -777,11 +921,13 @@ def _route_excess(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Floa
 
 
 def _smooth_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float,
-                  length: float, dt: FloatArray | None = None, cap: float | None = None
-                  ) -> FloatArray:
+                  length: float, dt: FloatArray | None = None, cap: float | None = None,
+                  allow: FloatArray | None = None) -> FloatArray:
     """The grid route phi[N] (rad) smoothed along arc length (Gaussian of ``length`` m), kept
     only where every axis stays in margin and, given ``cap`` (rad/s) and ``dt[N - 1]`` (s),
-    where no step's joint speed norm rises above the cap unless the grid route's did."""
+    where no step's joint speed norm rises above the cap unless the grid route's did, and,
+    given ``allow[N - 1, 6]`` (rad, :func:`motion_allowance`), no axis's step above its
+    allowance unless the grid route's was."""
     from scipy.ndimage import gaussian_filter1d
 
     from rapidgen.robot import kinematics
@@ -798,17 +944,23 @@ def _smooth_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: 
     q = task.ik(s, smooth, cfx)
     ok = kinematics.within_limits(task.robot, q, margin)
     out = np.where(ok, smooth, phi)
-    if cap is None or dt is None:
+    if (cap is None and allow is None) or dt is None:
         return out
     # Where the smoothed route turns the arm faster than the cap and the grid route did not,
     # the grid route's rotations are kept at both ends of that step (a few rounds: putting one
     # point back changes its other step too).
     q_grid = task.ik(s, phi, cfx)
     rate_grid = _step_rate(q_grid, dt)
-    allow = np.maximum(cap, rate_grid) * (1 + 1e-9)
+    cap_allow = (np.full_like(rate_grid, np.inf) if cap is None
+                 else np.maximum(cap, rate_grid) * (1 + 1e-9))
+    ax_allow = (None if allow is None
+                else np.maximum(allow, np.abs(_joint_diff(np.diff(q_grid, axis=0)))))
     for _ in range(8):
-        rate = _step_rate(task.ik(s, out, cfx), dt)
-        fast = np.flatnonzero(~(rate <= allow))
+        q_out = task.ik(s, out, cfx)
+        over = ~(_step_rate(q_out, dt) <= cap_allow)
+        if ax_allow is not None:
+            over |= ~(_axes_over(q_out, ax_allow) <= 1 + 1e-9)
+        fast = np.flatnonzero(over)
         if fast.size == 0:
             break
         out[fast] = phi[fast]
@@ -851,7 +1003,7 @@ def corner_accelerations(s: FloatArray, q: FloatArray, dt: FloatArray,
 
 def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float,
                  dt: FloatArray, cap: float | None = None, radius: float = ZONE_RADIUS,
-                 rounds: int = EASE_ROUNDS) -> FloatArray:
+                 rounds: int = EASE_ROUNDS, allow: FloatArray | None = None) -> FloatArray:
     """The route phi[N] (rad) on branch cfx with its corners eased where the controller would
     slow down for them: where a corner's joint acceleration (:func:`corner_accelerations`, at
     the programmed speed) exceeds an axis's (the controller's limits as
@@ -859,7 +1011,11 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
     neighbours' mean, a few rounds, each change kept only where it lowers that excess, keeps
     U at that point within ``EASE_U_COST`` of the route's as given, keeps
     every axis ``margin`` (rad) inside its range and, given ``cap`` (rad/s), no step's joint
-    speed norm above the cap unless it was before. Corners the path's own geometry makes (a
+    speed norm above the cap unless it was before; given ``allow[N - 1, 6]`` (rad,
+    :func:`motion_allowance`), no axis's step above its allowance unless it was before. Every
+    corner is eased towards the controller's own limits, also where the best baseline's
+    corner is as hard (measured: relaxing the rule to the baseline's corner there made panel
+    36 slower at v1000, 0.55 against 0.50 of the path). Corners the path's own geometry makes (a
     constant phi has them too) stay as they are where easing phi does not help."""
     from rapidgen.robot import kinematics
 
@@ -895,6 +1051,10 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
             rate1 = _step_rate(q_t, dt)
             fast = ~(rate1 <= np.maximum(cap, rate0) * (1 + 1e-9))
             ok &= ~(fast[idx - 1] | fast[idx])
+        if allow is not None:
+            before = np.maximum(allow, np.abs(_joint_diff(np.diff(q, axis=0))))
+            fast = ~(_axes_over(q_t, before) <= 1 + 1e-9)
+            ok &= ~(fast[idx - 1] | fast[idx])
         ex_t = excess(q_t)
         # A change is kept where the corners around it get no worse in total.
         ok &= (ex_t[idx - 1] + ex_t[idx] + ex_t[idx + 1]
@@ -905,12 +1065,19 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
         prev_out, prev_q = out.copy(), q.copy()
         out[keep] = trial[keep]
         q[keep] = q_t[keep]
-        if cap is not None:
+        if cap is not None or allow is not None:
             # The changes were checked together; with some of them left out a step between
-            # a kept and a dropped one can still turn faster than the cap: put those back.
-            allow = np.maximum(cap, _step_rate(prev_q, dt)) * (1 + 1e-9)
+            # a kept and a dropped one can still turn faster than the cap or an axis's
+            # allowance: put those back.
+            cap_allow = (np.inf if cap is None
+                         else np.maximum(cap, _step_rate(prev_q, dt)) * (1 + 1e-9))
+            ax_allow = (None if allow is None else
+                        np.maximum(allow, np.abs(_joint_diff(np.diff(prev_q, axis=0)))))
             for _ in range(8):
-                over = np.flatnonzero(~(_step_rate(q, dt) <= allow))
+                bad_step = ~(_step_rate(q, dt) <= cap_allow)
+                if ax_allow is not None:
+                    bad_step |= ~(_axes_over(q, ax_allow) <= 1 + 1e-9)
+                over = np.flatnonzero(bad_step)
                 if over.size == 0:
                     break
                 back = np.unique(np.concatenate([over, over + 1]))
