@@ -271,7 +271,7 @@ def reference_and_baselines(task: Task, path: TaskPath, s_path: FloatArray, phi_
         except UserError as exc:
             raise UserError(_name_point(exc.message, path, tau)) from None
         tgt = _reference_at_targets(task, s_path, ref, tau, margin)
-        if not _moves_in_range(task, s_path, tgt):
+        if reference.DEFAULT_REFINE_STEP is not None and not _moves_in_range(task, s_path, tgt):
             # The controller moves linearly between the targets, not through the reference's
             # own points between them: where the refined reference's poses would take an axis
             # out of range on the way, the reference of the 2-deg grid alone (as before the

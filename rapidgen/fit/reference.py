@@ -30,7 +30,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rapidgen.fit import refine
-from rapidgen.fit.refine import REFINE_STEP
 from rapidgen.fit.task import DEFAULT_MARGIN, Task
 
 FloatArray = NDArray[np.float64]
@@ -284,6 +283,15 @@ def track_phi(task: Task, s: FloatArray, phi_start: FloatArray, cfx: int,
 
 #: Grid of the path reference: 180 nodes, 2 deg.
 PATH_GRID = 180
+#: Step (rad) of the refinement pass about the 2-deg route (rapidgen.fit.refine), None: off.
+#: Off by default (issue 20, third round, measured with the motion rule of
+#: :func:`motion_allowance`): the 0.5-deg refinement lifted the worst target against the
+#: brute-force optimum on panels 25 and 36 (0.946 -> 0.981, 0.942 -> 0.973), but with the motion
+#: rule on, those panels pass without it, while it made seeded panel 37 slower at v1000 (36 %
+#: of the path below 95 % against 31 % unrefined and the constant's 33 %: its finer route keeps
+#: the per-step rule but passes harder corners) and cost 0.4-1.4 s CPU per fit. ``fit`` keeps
+#: the plain 2-deg route; the pass stays available (``refine_step``) and is tested.
+DEFAULT_REFINE_STEP: float | None = None
 #: Nodes closer than this (rad) to an axis range end are excluded from the reference: the
 #: default axis margin, the one the samples, the fit's verification and the program keep too
 #: (``rapidgen fit --margin`` sets another for all of them).
@@ -563,7 +571,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                    margin: float = HARD_MARGIN, qdot_cap: float | None = None,
                    branches: tuple[int, ...] = tuple(range(8)),
                    smooth_length: float = SMOOTH_LENGTH, _probe: bool = False,
-                   ease: bool = True, refine_step: float | None = REFINE_STEP,
+                   ease: bool = True, refine_step: float | None = DEFAULT_REFINE_STEP,
                    _cap_slack: bool | None = None, base_q: FloatArray | None = None
                    ) -> PathReference:
     """The best smooth phi along the path s[N, 5] (m, rad) on every IK branch; the best branch.
