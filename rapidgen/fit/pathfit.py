@@ -33,7 +33,6 @@ from __future__ import annotations
 import math
 import textwrap
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -121,6 +120,12 @@ FIT_STRETCHES = (1.0, 2.0)
 FIT_REFINE = False
 #: Terms of a segment's p(s) after the first split (a short piece needs few).
 SEGMENT_MAX_TERMS = 10
+#: Training RMS (deg) at which a segment's term selection stops after the first split (the
+#: whole path's stops at the fit's target, 2 deg): a piece exists because the whole path's
+#: p(s) broke a rule of the program, and it keeps them where it follows the reference closely
+#: (panel 4 of benchmarks/random_panels.py: 85 of 137 targets held the stored reference at
+#: 2 deg, 30 at 0.3 deg).
+SEGMENT_RMS_DEG = 0.3
 
 
 def _wrap(a: FloatArray) -> FloatArray:
@@ -418,7 +423,7 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
                               "fourier_order": fourier_order}
     pieces = _fit_segments(task, s_dense, ref, samp_s, samp_phi, lo, hi, rng, fit_kw,
                            weighting, split=segments, dt=dt,
-                           targets_ok=_targets_rule(task, s_path, tau, pr, bl, margin),
+                           program=_ProgramRules(task, s_path, tau, pr, bl, margin),
                            margin=margin)
     timings["fit_s"] = time.perf_counter() - t3
 
@@ -522,41 +527,305 @@ class _Piece:
     splittable: bool = True
 
 
-def _targets_rule(task: Task, s_path: FloatArray, tau: FloatArray, pr: PathReferenceRun,
-                  bl: dict[str, baselines_mod.Baseline], margin: float = DEFAULT_MARGIN
-                  ) -> Callable[[int, int, FitResult], bool]:
-    """The rules of :func:`rapidgen.fit.segments.choose_program` for one piece: at the path's
-    targets between densified points a and b, its phi keeps the axis margin, 95 % of the
-    reference's U, the baselines (where the reference does) and the joint speed per metre of
-    path between neighbours within the best baseline's peak (or the reference's own step)."""
-    from rapidgen.fit.segments import target_rules
+#: The rule refit (:class:`_ProgramRules`) aims at this share of each corner's and axis range's
+#: limit, so that the joints' curvature its linear model leaves out stays within the rule.
+RULE_AIM = 0.97
+#: Rounds of the rule refit (each linearises the joints at the current p(s) anew).
+RULE_ROUNDS = 8
+#: Rounds of pinning the corners the refit could not keep (:meth:`_ProgramRules.refit`).
+RULE_PIN_ROUNDS = 4
+#: Terms a pinned p(s) keeps free beyond its pins.
+RULE_SPARE_TERMS = 2
+#: Weight of a broken rule against the fit's mean squared error (rad^2) in the refit: far
+#: above any error the fit could save by breaking it.
+RULE_WEIGHT = 1.0e4
+#: The rule refit may raise the fit's training RMS error by at most this (rad) over the plain
+#: least-squares fit's: a p(s) bent further to keep the rules along the path no longer follows
+#: the samples around it (the piece is split instead).
+RULE_RMS_GROWTH = math.radians(1.0)
+#: Weight of the change of phi at the targets (rad^2, mean) per refit round: keeps each round
+#: within the range its linear model of the joints holds in.
+RULE_DAMPING = 0.3
 
-    rt = pr.targets
-    rules = target_rules(task, s_path, rt.cfx, rt.phi, bl, margin)
 
-    def ok(a: int, b: int, fr: FitResult) -> bool:
-        ks = np.arange(math.ceil(tau[a] - 1e-9), math.floor(tau[b] + 1e-9) + 1)
+class _ProgramRules:
+    """The rules of :func:`rapidgen.fit.segments.choose_program` at the path's targets
+    s_path[N, 5] (m, rad), for the pieces of the fit (densified points a..b, ``tau`` their
+    fractional target indices): a piece serves targets ka..kb (:meth:`targets_of`), which
+    reach one target past its last densified point, so that neighbouring pieces share two
+    targets. There both pass through the reference exactly (the *pins*; at the path's ends
+    the first and the last two targets): a program changes between them, or to the stored
+    reference, with no kink the corner rule could catch, and its first and last steps are
+    the reference's (the ramp rule).
+
+    :meth:`refit` re-solves a piece's coefficients (its terms and normalisation kept) for
+    the least-squares error on its training rows subject to the pins, every inner target's
+    corner within :func:`rapidgen.fit.segments.corner_limits` and every axis within the
+    margin at the targets and the piece's densified points (the joints linearised at the
+    current p(s), :data:`RULE_ROUNDS` rounds, broken rules as squared-hinge penalties of
+    :data:`RULE_WEIGHT`); :meth:`ok` checks all of choose_program's rules on the result."""
+
+    def __init__(self, task: Task, s_path: FloatArray, tau: FloatArray, pr: PathReferenceRun,
+                 bl: dict[str, baselines_mod.Baseline], margin: float = DEFAULT_MARGIN
+                 ) -> None:
+        from rapidgen.fit.segments import corner_limits, target_rules
+
+        self.task = task
+        self.s = s_path
+        self.tau = tau
+        self.margin = margin
+        self.phi_ref = pr.targets.phi
+        self.cfx = pr.targets.cfx
+        self.n = s_path.shape[0]
+        self.rules = target_rules(task, s_path, self.cfx, self.phi_ref, bl, margin)
+        self.corner_lim = corner_limits(task, s_path, self.rules.q_ref)
+        self.n_dense = tau.size
+
+    def targets_of(self, a: int, b: int) -> tuple[int, int]:
+        """(ka, kb): the targets a piece over densified points a..b serves."""
+        last = self.n - 1
+        ka = 0 if a == 0 else min(math.floor(self.tau[a] + 1e-9), last - 1)
+        kb = last if b >= self.n_dense - 1 else min(math.floor(self.tau[b] + 1e-9) + 1, last)
+        return ka, max(kb, ka)
+
+    def end_pins(self, ka: int, kb: int) -> NDArray[np.int64]:
+        """The targets where a piece over targets ka..kb passes through the reference from
+        the start: its first two and last two (at the path's ends the ramp rule wants the
+        reference's first and last step; elsewhere the neighbouring piece shares them)."""
+        return np.unique(np.clip(np.array([ka, ka + 1, kb - 1, kb], dtype=np.int64), ka, kb))
+
+    def corner_loads(self, q: FloatArray, ks: NDArray[np.int64]) -> FloatArray:
+        """The corner load (:func:`rapidgen.fit.segments.corner_load`) at the inner targets
+        ks[1:-1] (consecutive) of joints q[len(ks), 6] (rad)."""
+        from rapidgen.fit.segments import run_corner_loads
+
+        return run_corner_loads(self.task, self.s[ks], q)
+
+    def phi(self, fr: FitResult, ks: NDArray[np.int64]) -> FloatArray:
+        return np.asarray(self.phi_ref[ks] + _wrap(fr.phi(self.s[ks]) - self.phi_ref[ks]),
+                          dtype=float)
+
+    def ok(self, ka: int, kb: int, fr: FitResult) -> bool:
+        """Whether the piece's phi keeps every rule of choose_program at targets ka..kb: the
+        axis margin, 95 % of the reference's U, the baselines (where the reference does), the
+        joint speed per metre of path, each inner target's corner and, at the path's ends,
+        the first and last step's ramp."""
+        from rapidgen.fit.segments import _ramp_ok
+
+        ks = np.arange(ka, kb + 1)
         if ks.size == 0:
             return True
-        phi = rt.phi[ks] + _wrap(fr.phi(s_path[ks]) - rt.phi[ks])
-        q = task.ik(s_path[ks], phi, rt.cfx)
-        if not np.all(rules.checks(q, ks)[2]):
+        q = self.task.ik(self.s[ks], self.phi(fr, ks), self.cfx)
+        if not np.all(self.rules.checks(q, ks)[2]):
             return False
-        return ks.size < 2 or bool(np.all(rules.steps_ok(q[:-1], q[1:], ks[:-1])))
+        if ks.size < 2:
+            return True
+        if not np.all(self.rules.steps_ok(q[:-1], q[1:], ks[:-1])):
+            return False
+        if ka == 0 and not bool(_ramp_ok(q[0], q[1], self.rules, 0)):
+            return False
+        if kb == self.n - 1 and not bool(_ramp_ok(q[-2], q[-1], self.rules, self.n - 2)):
+            return False
+        return bool(np.all(self.corner_loads(q, ks) <= self.corner_lim[ks[1:-1]]))
 
-    return ok
+    def refit(self, fr: FitResult, S: FloatArray, P: FloatArray, ka: int, kb: int,
+              s_dense: FloatArray) -> tuple[FitResult, int]:
+        """``fr`` (fitted to rows S[M, 5], P[M] rad) with its coefficients re-solved under
+        the rules (class docstring) at targets ka..kb and the densified points s_dense.
+
+        A corner the refit cannot bring within its limit is pinned: p(s) passes through the
+        reference at it and its two neighbours, so the corner is the reference's own (always
+        within the rule), while the terms leave room; up to :data:`RULE_PIN_ROUNDS` rounds.
+        The coefficients that break fewest rules are kept; the second value is the number of
+        pins the rules asked for where the terms could not hold them all (0: none)."""
+        from rapidgen.fit.basis import design_matrix
+        from rapidgen.fit.fitting import unwrap_phi
+        from rapidgen.fit.reference import CONTROLLER_LIMIT_SHARE, ZONE_RADIUS, _joint_diff
+        from rapidgen.fit.segments import CORNER_SPEED
+
+        task, robot = self.task, self.task.robot
+        ks = np.arange(ka, kb + 1)
+        if ks.size < 2:
+            return fr, 0
+        train = np.setdiff1d(np.arange(S.shape[0]), fr.test_index)
+        norm = fr.normalisation
+        A = design_matrix(fr.terms, norm.apply(S[train]))
+        y = -unwrap_phi(np.asarray(P, dtype=float))[train]
+        H = A.T @ A / max(train.size, 1)
+        g = A.T @ y / max(train.size, 1)
+        y2 = float(y @ y) / max(train.size, 1)
+        c0 = np.asarray(fr.coefs, dtype=float)
+        mse_cap = (math.sqrt(max(float(c0 @ H @ c0 - 2 * g @ c0) + y2, 0.0))
+                   + RULE_RMS_GROWTH) ** 2 - y2
+        st = self.s[ks]
+        B = design_matrix(fr.terms, norm.apply(st))
+        Bd = design_matrix(fr.terms, norm.apply(s_dense))
+        # The reference in the fit's own turn (p(s) is continuous; the reference is unwrapped).
+        turn = np.round((-(B @ c0) - self.phi_ref[ks]) / (2 * np.pi))
+        ref_t = self.phi_ref[ks] + 2 * np.pi * turn
+        ds = np.maximum(np.linalg.norm(np.diff(st[:, :3], axis=0), axis=1), 1e-6)
+        r = np.minimum(ZONE_RADIUS, 0.5 * np.minimum(ds[:-1], ds[1:]))
+        gain = CORNER_SPEED / np.maximum(2 * r / CORNER_SPEED, 1e-6)          # 1/s^2 per rad/m
+        lim = (self.corner_lim[ks[1:-1], None] * RULE_AIM
+               * np.asarray(robot.qdd_max, dtype=float)[None, :] * CONTROLLER_LIMIT_SHARE)
+        lo_q = robot.q_min + self.margin + 1e-4
+        hi_q = robot.q_max - self.margin - 1e-4
+        half = 0.5 * (hi_q - lo_q)
+        mid = 0.5 * (hi_q + lo_q)
+        deg = math.radians(1.0)   # the unit of an axis's excess beyond the margin
+        h = 1e-6
+        Bx_all = np.concatenate([B, Bd])
+        sx_all = np.concatenate([st, s_dense])
+
+        def solve(pins: NDArray[np.int64]) -> FloatArray | None:
+            """The coefficients under the rules with p(s) through the reference at the
+            targets ``pins`` (None: the terms cannot pass through them all)."""
+            pin = np.searchsorted(ks, pins)
+            E, f = B[pin], -ref_t[pin]
+            # c = c_p + N z: the pins hold exactly; N spans what they leave free.
+            if pin.size:
+                _, sv, Vt = np.linalg.svd(E)
+                rank = int(np.sum(sv > 1e-9 * sv[0]))
+                if rank < pin.size or rank >= c0.size:
+                    return None
+                c_p = np.linalg.lstsq(E, f, rcond=None)[0]
+                N = Vt[rank:].T
+            else:
+                c_p, N = np.zeros_like(c0), np.eye(c0.size)
+            m = N.shape[1]
+            HN, gN = N.T @ H @ N, N.T @ (g - H @ c_p)
+            BN = B @ N
+            # Levenberg damping: the change of p(s) on the rows and at the targets.
+            D0 = HN + (BN.T @ BN) / ks.size
+
+            def linear(z: FloatArray) -> tuple[float, FloatArray, FloatArray, FloatArray] | None:
+                """(merit, v, dv/dz, bound): the fit's error plus RULE_WEIGHT times the squared
+                excess of the rules' values v over their bounds (|v| <= bound keeps them:
+                corners in units of their limit, axes in degrees), linearised at z."""
+                c = c_p + N @ z
+                phi0 = -(Bx_all @ c)
+                q_all = task.ik(sx_all, phi0, self.cfx)
+                g_all = _wrap(task.ik(sx_all, phi0 + h, self.cfx) - q_all) / h
+                if not (np.all(np.isfinite(q_all)) and np.all(np.isfinite(g_all))):
+                    return None
+                J_all = -(g_all[:, :, None] * (Bx_all @ N)[:, None, :])         # dq/dz [k, 6, m]
+                # Axis ranges at the targets and the densified points (degrees past them).
+                rows = [(J_all / deg).reshape(-1, m)]
+                vals = [((q_all - mid) / deg).reshape(-1)]
+                bnds = [np.broadcast_to(half / deg, q_all.shape).reshape(-1)]
+                # Corners at the inner targets, in units of their limits.
+                q0, Jz = q_all[:ks.size], J_all[:ks.size]
+                dq = _joint_diff(np.diff(q0, axis=0))
+                acc = gain[:, None] * (dq[1:] / ds[1:, None] - dq[:-1] / ds[:-1, None])
+                dJ = np.diff(Jz, axis=0)
+                dacc = gain[:, None, None] * (dJ[1:] / ds[1:, None, None]
+                                              - dJ[:-1] / ds[:-1, None, None])
+                rows.append((dacc / lim[:, :, None]).reshape(-1, m))
+                vals.append((acc / lim).reshape(-1))
+                bnds.append(np.ones(acc.size))
+                v = np.concatenate(vals)
+                bnd = np.concatenate(bnds)
+                merit = (float(c @ H @ c - 2 * g @ c) + RULE_WEIGHT
+                         * float(np.sum(np.clip(np.abs(v) - bnd, 0.0, None) ** 2)))
+                return merit, v, np.concatenate(rows), bnd
+
+            def step(z: FloatArray, v0: FloatArray, G: FloatArray, bnd: FloatArray,
+                     lam: float) -> FloatArray:
+                """The damped step of the linearised problem (squared hinge on |v| <= bound,
+                solved on its active set)."""
+                M0 = HN + lam * D0
+                z_new = z
+                act = np.abs(v0) > bnd
+                for _ in range(12):
+                    Ga = G[act]
+                    tgt = np.sign(v0[act] + Ga @ (z_new - z)) * bnd[act]
+                    M = M0 + RULE_WEIGHT * Ga.T @ Ga
+                    rhs = gN + lam * D0 @ z + RULE_WEIGHT * Ga.T @ (tgt - v0[act] + Ga @ z)
+                    z_new = np.linalg.solve(M + 1e-12 * np.eye(m), rhs)
+                    new_act = np.abs(v0 + G @ (z_new - z)) > bnd
+                    if np.array_equal(new_act, act):
+                        break
+                    act = new_act
+                return np.asarray(z_new, dtype=float)
+
+            # The start: the least-squares fit that keeps the pins (None where that alone
+            # costs more than RULE_RMS_GROWTH of the fit's error: the piece is split instead).
+            z = np.asarray(np.linalg.lstsq(HN, gN, rcond=None)[0], dtype=float)
+            c_s = c_p + N @ z
+            if float(c_s @ H @ c_s - 2 * g @ c_s) > mse_cap:
+                return None
+            cur = linear(z)
+            if cur is None:
+                return None
+            lam = RULE_DAMPING
+            for _ in range(RULE_ROUNDS):
+                if not np.any(np.abs(cur[1]) > cur[3]):
+                    break
+                z_try = step(z, cur[1], cur[2], cur[3], lam)
+                new = linear(z_try)
+                c_try = c_p + N @ z_try
+                if (new is not None and new[0] < cur[0]
+                        and float(c_try @ H @ c_try - 2 * g @ c_try) <= mse_cap):
+                    z, cur = z_try, new
+                    lam = max(lam / 3.0, 1e-4)
+                else:
+                    lam *= 5.0
+            return np.asarray(c_p + N @ z, dtype=float)
+
+        pins = self.end_pins(ka, kb)
+        best: tuple[int, FloatArray] | None = None
+        wanted = 0
+        for _ in range(RULE_PIN_ROUNDS):
+            c = solve(pins)
+            if c is None:
+                wanted = pins.size
+                break
+            q = task.ik(st, self.phi_ref[ks] + _wrap(-(B @ c) - self.phi_ref[ks]), self.cfx)
+            over = ks[1:-1][~(self.corner_loads(q, ks) <= self.corner_lim[ks[1:-1]])]
+            broken = over.size + int(np.sum(~self.rules.checks(q, ks)[2]))
+            if best is None or broken < best[0]:
+                best = (broken, c)
+            if broken == 0:
+                break
+            more = np.intersect1d(np.unique(np.concatenate([pins, over - 1, over, over + 1])), ks)
+            if more.size == pins.size:
+                break
+            if more.size > c0.size - RULE_SPARE_TERMS:
+                wanted = more.size
+                break
+            pins = more
+        return (fr if best is None else _with_coefs(fr, best[1], S, P)), wanted
+
+
+def _with_coefs(fr: FitResult, c: FloatArray, S: FloatArray, P: FloatArray) -> FitResult:
+    """``fr`` with coefficients c and its error figures (deg) measured anew on its rows."""
+    import dataclasses
+
+    from rapidgen.fit.basis import design_matrix
+    from rapidgen.fit.fitting import unwrap_phi
+
+    y = -unwrap_phi(np.asarray(P, dtype=float))
+    err = design_matrix(fr.terms, fr.normalisation.apply(S)) @ c - y
+    test = fr.test_index
+    train = np.setdiff1d(np.arange(S.shape[0]), test)
+    rms = math.degrees(float(np.sqrt(np.mean(err[test] ** 2)))) if test.size else float("nan")
+    mx = math.degrees(float(np.max(np.abs(err[test])))) if test.size else float("nan")
+    tr = math.degrees(float(np.sqrt(np.mean(err[train] ** 2)))) if train.size else float("nan")
+    return dataclasses.replace(fr, coefs=np.asarray(c, dtype=float), rms_deg=rms, max_deg=mx,
+                               weighted_rms_deg=rms, train_rms_deg=tr)
 
 
 def _fit_segments(task: Task, s: FloatArray, ref: reference.PathReference, samp_s: FloatArray,
                   samp_phi: FloatArray, lo: FloatArray, hi: FloatArray,
                   rng: np.random.Generator, fit_kw: dict[str, Any], weighting: str,
                   split: bool, dt: FloatArray | None = None,
-                  targets_ok: Callable[[int, int, FitResult], bool] | None = None,
+                  program: _ProgramRules | None = None,
                   margin: float = DEFAULT_MARGIN) -> list[_Piece]:
     """p(s) pieces covering the densified path, split in halves where one cannot follow.
 
-    ``targets_ok(a, b, fit)``: whether the fit of the piece over densified points a..b also
-    serves the path's own targets there, as the program will hold them to it."""
+    ``program``: the program's rules at the path's own targets; each piece is refitted to
+    them (:meth:`_ProgramRules.refit`) and holds only where it keeps them at its targets
+    (:meth:`_ProgramRules.ok`), as the program will hold it to them."""
     n = s.shape[0]
 
     def fit_range(a: int, b: int, first: bool, ref_only: bool = False) -> _Piece:
@@ -565,6 +834,11 @@ def _fit_segments(task: Task, s: FloatArray, ref: reference.PathReference, samp_
             blo, bhi = lo, hi
         else:
             blo, bhi = sampling.task_box(s[idx])
+        ka, kb = program.targets_of(a, b) if program is not None else (0, -1)
+        if program is not None and kb >= ka:
+            # The domain holds the targets the piece serves (one past its last point).
+            blo = np.minimum(blo, program.s[ka:kb + 1].min(axis=0))
+            bhi = np.maximum(bhi, program.s[ka:kb + 1].max(axis=0))
         inside = np.all((samp_s >= blo) & (samp_s <= bhi), axis=1) & (not ref_only)
         if not first and np.sum(inside) > SEGMENT_SAMPLES:
             # Evenly thinned (deterministic): a short piece needs few samples beside its points.
@@ -578,6 +852,10 @@ def _fit_segments(task: Task, s: FloatArray, ref: reference.PathReference, samp_
         kw = dict(fit_kw)
         if not first:
             kw["max_degree"] = min(int(kw.get("max_degree") or 2), 2)
+            if kw.get("terms") is None and program is not None:
+                # A piece follows the reference closely: where the program changes from it
+                # to a neighbour or the stored reference, they must agree.
+                kw["rms_deg"] = SEGMENT_RMS_DEG
         # A short piece with few samples gets at most a third as many terms as points.
         fr = fit_p(S, P, blo, bhi, max_terms=(DEFAULT_MAX_TERMS if first
                                               else max(2, min(SEGMENT_MAX_TERMS,
@@ -585,10 +863,24 @@ def _fit_segments(task: Task, s: FloatArray, ref: reference.PathReference, samp_
                    rng=np.random.default_rng(rng.integers(2**32)),
                    angle_stretches=((1.0,) if not first else FIT_STRETCHES),
                    refine=first and FIT_REFINE, **kw)
-        phi = ref.phi[idx] + _wrap(fr.phi(s[idx]) - ref.phi[idx])
-        good, r, _, _ = _segment_ok(task, s, phi, ref, idx, dt, margin)
-        if good and targets_ok is not None:
-            good = targets_ok(a, b, fr)
+
+        def judge(fr: FitResult) -> tuple[bool, FloatArray]:
+            phi = ref.phi[idx] + _wrap(fr.phi(s[idx]) - ref.phi[idx])
+            good, r, _, _ = _segment_ok(task, s, phi, ref, idx, dt, margin)
+            if good and program is not None:
+                good = program.ok(ka, kb, fr)
+            return good, r
+
+        if program is not None:
+            fr_rules, _ = program.refit(fr, S, P, ka, kb, s[idx])
+            good, r = judge(fr_rules)
+            good0, r0 = (False, r) if good else judge(fr)
+            if good0:   # the plain fit keeps every rule where the refit does not
+                good, r = good0, r0
+            else:       # the refit: its pins let a program change piece without a kink
+                fr = fr_rules
+        else:
+            good, r = judge(fr)
         return _Piece(a, b, fr, blo, bhi, good, float(np.min(r)), _geomean(r))
 
     pieces = [fit_range(0, n - 1, True)]

@@ -336,14 +336,32 @@ def corner_load(task: Task, s: FloatArray, qa: FloatArray, qb: FloatArray, qc: F
     return np.asarray(np.nan_to_num(load, nan=np.inf), dtype=float)
 
 
+def run_corner_loads(task: Task, s: FloatArray, q: FloatArray, speed: float = CORNER_SPEED
+                     ) -> FloatArray:
+    """:func:`corner_load` at every inner target of a run of consecutive targets s[K, 5]
+    (m, rad) passed with joints q[K, 6] (rad): [K - 2], the same arithmetic target by
+    target."""
+    if s.shape[0] < 3:
+        return np.zeros(0)
+    d = np.maximum(np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1), 1e-6)
+    ds0, ds = d[:-1], d[1:]
+    dq = _joint_diff(np.diff(q, axis=0))
+    v0 = dq[:-1] * (speed / ds0)[:, None]
+    v1 = dq[1:] * (speed / ds)[:, None]
+    r = np.minimum(ZONE_RADIUS, 0.5 * np.minimum(ds0, ds))
+    window = np.maximum(2.0 * r / speed, 1e-6)
+    acc_max = np.asarray(task.robot.qdd_max, dtype=float) * CONTROLLER_LIMIT_SHARE
+    load = np.max(np.abs(v1 - v0) / (window[:, None] * acc_max), axis=-1)
+    return np.asarray(np.nan_to_num(load, nan=np.inf), dtype=float)
+
+
 def corner_limits(task: Task, s: FloatArray, q_ref: FloatArray) -> FloatArray:
     """Per target of s[N, 5]: the corner load (:func:`corner_load`) a program may have there,
     the controller's limit (1) or the reference's own corner where that is harder (the
     reference's easing could not soften it); inf at the first and last target."""
     n = s.shape[0]
     lim = np.full(n, np.inf)
-    for i in range(1, n - 1):
-        lim[i] = max(1.0, float(corner_load(task, s, q_ref[i - 1], q_ref[i], q_ref[i + 1], i)))
+    lim[1:-1] = np.maximum(1.0, run_corner_loads(task, s, q_ref))
     return lim * (1 + 1e-9)
 
 
