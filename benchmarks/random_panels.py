@@ -425,6 +425,11 @@ def main() -> int:
               + f"; fit slow share median {np.nanmedian(fit_slow):.1%}, max "
               f"{np.nanmax(fit_slow):.1%}; optimum median {np.nanmedian(opt_slow):.1%}, max "
               f"{np.nanmax(opt_slow):.1%}")
+    nb = np.array([r["baked"] for r in ok], dtype=float)
+    nt = np.array([r["targets"] for r in ok], dtype=float)
+    print(f"targets holding the stored reference (\\Seg:=0, baked): {int(nb.sum())} of "
+          f"{int(nt.sum())} ({nb.sum() / nt.sum():.1%}); per panel median "
+          f"{np.median(nb / nt):.1%}, max {np.max(nb / nt):.1%}")
     ft = np.array([r["fit_s"] for r in ok], dtype=float)
     fc = np.array([r["fit_cpu_s"] for r in ok], dtype=float)
     print(f"fit time: median {np.median(ft):.1f} s, max {ft.max():.1f} s wall; CPU median "

@@ -534,8 +534,10 @@ RULE_AIM = 0.97
 RULE_ROUNDS = 8
 #: Rounds of pinning the corners the refit could not keep (:meth:`_ProgramRules.refit`).
 RULE_PIN_ROUNDS = 4
-#: Terms a pinned p(s) keeps free beyond its pins.
+#: Terms a pinned p(s) keeps free beyond its pins; a piece too short to split whose pins need
+#: more terms is fitted again with that many more terms than pins, up to RULE_MAX_TERMS.
 RULE_SPARE_TERMS = 2
+RULE_MAX_TERMS = 20
 #: Weight of a broken rule against the fit's mean squared error (rad^2) in the refit: far
 #: above any error the fit could save by breaking it.
 RULE_WEIGHT = 1.0e4
@@ -610,13 +612,13 @@ class _ProgramRules:
         axis margin, 95 % of the reference's U, the baselines (where the reference does), the
         joint speed per metre of path, each inner target's corner and, at the path's ends,
         the first and last step's ramp."""
-        from rapidgen.fit.segments import _ramp_ok
+        from rapidgen.fit.segments import _ramp_ok, serve_checks
 
         ks = np.arange(ka, kb + 1)
         if ks.size == 0:
             return True
         q = self.task.ik(self.s[ks], self.phi(fr, ks), self.cfx)
-        if not np.all(self.rules.checks(q, ks)[2]):
+        if not np.all(serve_checks(self.rules, q, ks)[2]):
             return False
         if ks.size < 2:
             return True
@@ -641,7 +643,7 @@ class _ProgramRules:
         from rapidgen.fit.basis import design_matrix
         from rapidgen.fit.fitting import unwrap_phi
         from rapidgen.fit.reference import CONTROLLER_LIMIT_SHARE, ZONE_RADIUS, _joint_diff
-        from rapidgen.fit.segments import CORNER_SPEED
+        from rapidgen.fit.segments import CORNER_SPEED, SERVE_U_RATIO, serve_checks
 
         task, robot = self.task, self.task.robot
         ks = np.arange(ka, kb + 1)
@@ -675,6 +677,9 @@ class _ProgramRules:
         deg = math.radians(1.0)   # the unit of an axis's excess beyond the margin
         h = 1e-6
         Bx_all = np.concatenate([B, Bd])
+        u_floor = SERVE_U_RATIO * self.rules.U_ref[ks] * (1.0 + (1.0 - RULE_AIM) / 5)
+        u_unit = 0.01 * self.rules.U_ref[ks]
+        u_big = 100.0 * self.rules.U_ref[ks]
         sx_all = np.concatenate([st, s_dense])
 
         def solve(pins: NDArray[np.int64]) -> FloatArray | None:
@@ -723,6 +728,12 @@ class _ProgramRules:
                 rows.append((dacc / lim[:, :, None]).reshape(-1, m))
                 vals.append((acc / lim).reshape(-1))
                 bnds.append(np.ones(acc.size))
+                # U at the targets at least SERVE_U_RATIO of the reference's (in percent of
+                # it; one-sided: |U - (floor + big)| <= big).
+                U, dU = task.manipulability_gradient(q0)
+                rows.append(np.einsum("ka,kam->km", dU, Jz) / u_unit[:, None])
+                vals.append((U - u_floor - u_big) / u_unit)
+                bnds.append(u_big / u_unit)
                 v = np.concatenate(vals)
                 bnd = np.concatenate(bnds)
                 merit = (float(c @ H @ c - 2 * g @ c) + RULE_WEIGHT
@@ -782,7 +793,7 @@ class _ProgramRules:
                 break
             q = task.ik(st, self.phi_ref[ks] + _wrap(-(B @ c) - self.phi_ref[ks]), self.cfx)
             over = ks[1:-1][~(self.corner_loads(q, ks) <= self.corner_lim[ks[1:-1]])]
-            broken = over.size + int(np.sum(~self.rules.checks(q, ks)[2]))
+            broken = over.size + int(np.sum(~serve_checks(self.rules, q, ks)[2]))
             if best is None or broken < best[0]:
                 best = (broken, c)
             if broken == 0:
@@ -872,8 +883,19 @@ def _fit_segments(task: Task, s: FloatArray, ref: reference.PathReference, samp_
             return good, r
 
         if program is not None:
-            fr_rules, _ = program.refit(fr, S, P, ka, kb, s[idx])
+            fr_rules, wanted = program.refit(fr, S, P, ka, kb, s[idx])
             good, r = judge(fr_rules)
+            more = min(wanted + RULE_SPARE_TERMS, RULE_MAX_TERMS, S.shape[0] // 2)
+            if not good and b - a < 2 * MIN_SEGMENT and more > len(fr.terms):
+                # A piece too short to split whose pins need more terms than its selection
+                # took: fitted again with as many (the rows are its points and samples).
+                kw_more = {**kw, "terms": more, "rms_deg": None}
+                fr_more = fit_p(S, P, blo, bhi, rng=np.random.default_rng(rng.integers(2**32)),
+                                angle_stretches=(1.0,), refine=False, **kw_more)
+                fr_more, _ = program.refit(fr_more, S, P, ka, kb, s[idx])
+                good_more, r_more = judge(fr_more)
+                if good_more:
+                    fr_rules, good, r = fr_more, good_more, r_more
             good0, r0 = (False, r) if good else judge(fr)
             if good0:   # the plain fit keeps every rule where the refit does not
                 good, r = good0, r0

@@ -247,6 +247,25 @@ def target_rules(task: Task, s: FloatArray, cfx: int, phi_ref: FloatArray,
                        cap=cap, lim=lim * (1 + 1e-9))
 
 
+#: U of a target p(s) serves in a program at least this fraction of the reference's there
+#: (above the fit's MIN_U_RATIO): the reference is within 1-2 % of the brute-force optimum at
+#: its worst targets (2-deg grid, corner easing), so 5 % less there cost issue 20's worst
+#: target figure (>= 0.97 of the optimum), e.g. panel 1009: reference 0.987, program 0.955.
+SERVE_U_RATIO = 0.98
+
+
+def serve_checks(rules: TargetRules, q: FloatArray, ks: IntArray | None = None
+                 ) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_]]:
+    """:meth:`TargetRules.checks` of joints q[len(ks), 6] (rad) at targets ``ks`` (all) with
+    the U ratio held to :data:`SERVE_U_RATIO` of the reference: (in range, U ratio,
+    baselines), each later one implying the earlier ones."""
+    in_range, ratio_ok, base_ok = rules.checks(q, ks)
+    k = slice(None) if ks is None else ks
+    U = np.where(in_range, rules.task.manipulability(np.nan_to_num(q)), 0.0)
+    ratio_ok = ratio_ok & (SERVE_U_RATIO * rules.U_ref[k] <= U)
+    return in_range, ratio_ok, base_ok & ratio_ok
+
+
 def choose_program(model: Model, task: Task, s: FloatArray, cfx: int, phi_ref: FloatArray,
                    baselines: dict[str, Any] | None = None, margin: float = VERIFY_MARGIN
                    ) -> ProgramChoice:
@@ -255,8 +274,8 @@ def choose_program(model: Model, task: Task, s: FloatArray, cfx: int, phi_ref: F
     reference ``phi_ref[N]`` (rad, on the same branch) baked in.
 
     A segment serves a target only when its phi there keeps every axis ``margin`` (rad)
-    inside its range, lies in the segment's domain, reaches at least :data:`MIN_U_RATIO` of
-    the reference's U, and is not more than :data:`BELOW_TOL` below any baseline of
+    inside its range, lies in the segment's domain, reaches at least :data:`SERVE_U_RATIO`
+    of the reference's U, and is not more than :data:`BELOW_TOL` below any baseline of
     ``baselines`` (name -> :class:`rapidgen.fit.baselines.Baseline` at the same targets)
     where the reference is not. Between neighbouring targets the joint motion per metre of
     path stays within the best feasible baseline's peak (or the reference's own peak when no
@@ -288,7 +307,7 @@ def choose_program(model: Model, task: Task, s: FloatArray, cfx: int, phi_ref: F
     for k in range(K):
         phi = phi_ref + _wrap(-model.p_segment(s, k) - phi_ref)
         q = task.ik(s, phi, cfx)
-        in_range, ratio_ok, base_ok = rules.checks(q)
+        in_range, ratio_ok, base_ok = serve_checks(rules, q)
         in_range &= model.in_segment(s, k, tol=1e-6)
         ok[k] = in_range & ratio_ok & base_ok
         bad_margin &= ~in_range
@@ -298,7 +317,8 @@ def choose_program(model: Model, task: Task, s: FloatArray, cfx: int, phi_ref: F
     phi_opt[K], q_opt[K], ok[K] = phi_ref, rules.q_ref, True
     served = ok[:K].any(axis=0)
     why = {"axis margin or domain": int(np.sum(~served & bad_margin)),
-           "below 95% of the reference": int(np.sum(~served & ~bad_margin & bad_ratio)),
+           f"below {SERVE_U_RATIO:.0%} of the reference": int(np.sum(~served & ~bad_margin
+                                                                      & bad_ratio)),
            "below a baseline": int(np.sum(~served & ~bad_ratio & bad_base))}
 
     dist = np.abs(_wrap(phi_opt - phi_ref[None, :])) / REF_SCALE
