@@ -41,8 +41,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--online-only", action="store_true",
                         help="use the model's p(s) at every target and refuse a target no "
                              "segment serves within the axis margin (default: such targets, "
-                             "and those where p(s) is worse than 95 %% of the path-level "
-                             "reference or than a baseline, hold the reference's pose)")
+                             "and those where p(s) is worse than 98 %% of the path-level "
+                             "reference or than a baseline, or makes a corner the "
+                             "controller slows down for, hold the reference's pose)")
     parser.add_argument("--baked", action="store_true",
                         help="compute every target's orientation offline: the path-level "
                              "reference (the best smooth phi for this path, what the fit "

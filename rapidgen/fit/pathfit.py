@@ -1147,7 +1147,7 @@ def format_report(out: FitOutcome, output: str | None = None) -> str:
     if nb:
         why = ", ".join(f"{v} {k}" for k, v in (c.get("baked_why") or {}).items() if v)
         lines.append(f"  baked      {nb} of {c['points']} targets hold the reference's pose "
-                     f"(\\Seg:=0): no segment serves them ({why or 'joint speed'})")
+                     f"(\\Seg:=0): no segment serves them ({why or 'joint speed or corners'})")
     lines.append(f"  vs ref     U(fit)/U(reference) geometric mean {c['u_ratio_geomean']:.3f}, "
                  f"min {c['u_ratio_min']:.3f} at the targets ({c['u_ratio_min_dense']:.3f} "
                  "between them)")

@@ -896,8 +896,9 @@ def render_program(model: Model, path: TaskPath, source: str = "<model>",
             first = int(np.argmax(stored)) + 1
             notes.append(f"{n_baked} of {len(path)} targets (first: target {first}) hold the "
                          "path-level reference's pose (\\Seg:=0): no segment of the model "
-                         "serves them within the axis margin, 95 % of the reference's "
-                         "manipulability, the baselines and the joint speed; use "
+                         "serves them within the axis margin, 98 % of the reference's "
+                         "manipulability, the baselines, the joint speed and the "
+                         "controller's corner accelerations; use "
                          "--online-only to refuse such targets instead")
             header += [f"Except {n_baked} of the {len(path)} targets, marked segment 0: they "
                        "hold the path-level", "reference's pose, computed offline where no "
