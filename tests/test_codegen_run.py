@@ -610,8 +610,14 @@ def test_end_to_end_fit_generate_run_on_the_car_door(tmp_path: Path,
         if not variant:
             served = seg != BAKED
             assert served.any()
-            T_fit, _ = codegen.rewrite_poses(m, path.matrices())
-            np.testing.assert_allclose(T_new[served], T_fit[served], atol=1e-9)
+            # p(s) of the segment the program passes at each served target (the fit may
+            # split the door into pieces: rewrite_poses knows the first one only).
+            from rapidgen.fit.strategies import task_for_model
+
+            s = codegen.task_coordinates(m, path.matrices())
+            k = np.flatnonzero(served)
+            T_fit = task_for_model(m, ctrl.robot).pose(s[k], -m.p_segment(s[k], seg[k]))
+            np.testing.assert_allclose(T_new[k], T_fit, atol=1e-9)
         ends = np.cumsum([mo.steps for mo in ctrl.motions]) - 1
         log = ctrl.joint_log()
         assert np.max(np.abs(log.xyz[ends] - path.p * 1000)) < 0.01
