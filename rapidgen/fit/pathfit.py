@@ -612,11 +612,15 @@ class _ProgramRules:
         axis margin, 95 % of the reference's U, the baselines (where the reference does), the
         joint speed per metre of path, each inner target's corner and, at the path's ends,
         the first and last step's ramp."""
-        from rapidgen.fit.segments import _ramp_ok, serve_checks
+        from rapidgen.fit.basis import design_matrix
+        from rapidgen.fit.segments import MAX_TERM_SUM, _ramp_ok, serve_checks
 
         ks = np.arange(ka, kb + 1)
         if ks.size == 0:
             return True
+        if float(np.max(np.abs(design_matrix(fr.terms, fr.normalisation.apply(self.s[ks])))
+                        @ np.abs(fr.coefs))) > MAX_TERM_SUM:
+            return False   # RAPID's single precision would not evaluate it closely
         q = self.task.ik(self.s[ks], self.phi(fr, ks), self.cfx)
         if not np.all(serve_checks(self.rules, q, ks)[2]):
             return False
@@ -643,7 +647,12 @@ class _ProgramRules:
         from rapidgen.fit.basis import design_matrix
         from rapidgen.fit.fitting import unwrap_phi
         from rapidgen.fit.reference import CONTROLLER_LIMIT_SHARE, ZONE_RADIUS, _joint_diff
-        from rapidgen.fit.segments import CORNER_SPEED, SERVE_U_RATIO, serve_checks
+        from rapidgen.fit.segments import (
+            CORNER_SPEED,
+            MAX_TERM_SUM,
+            SERVE_U_RATIO,
+            serve_checks,
+        )
 
         task, robot = self.task, self.task.robot
         ks = np.arange(ka, kb + 1)
@@ -682,15 +691,22 @@ class _ProgramRules:
         u_big = 100.0 * self.rules.U_ref[ks]
         sx_all = np.concatenate([st, s_dense])
 
+        absB = np.abs(Bx_all)
+
+        def float_safe(c: FloatArray) -> bool:
+            """Whether RAPID's single precision evaluates p(s) closely (segments.MAX_TERM_SUM)."""
+            return bool(np.max(absB @ np.abs(c)) <= MAX_TERM_SUM)
+
         def solve(pins: NDArray[np.int64]) -> FloatArray | None:
             """The coefficients under the rules with p(s) through the reference at the
             targets ``pins`` (None: the terms cannot pass through them all)."""
             pin = np.searchsorted(ks, pins)
             E, f = B[pin], -ref_t[pin]
-            # c = c_p + N z: the pins hold exactly; N spans what they leave free.
+            # c = c_p + N z: the pins hold exactly; N spans what they leave free. Pins the
+            # terms tell apart only barely would need huge coefficients: refused.
             if pin.size:
                 _, sv, Vt = np.linalg.svd(E)
-                rank = int(np.sum(sv > 1e-9 * sv[0]))
+                rank = int(np.sum(sv > 1e-6 * sv[0]))
                 if rank < pin.size or rank >= c0.size:
                     return None
                 c_p = np.linalg.lstsq(E, f, rcond=None)[0]
@@ -763,7 +779,7 @@ class _ProgramRules:
             # costs more than RULE_RMS_GROWTH of the fit's error: the piece is split instead).
             z = np.asarray(np.linalg.lstsq(HN, gN, rcond=None)[0], dtype=float)
             c_s = c_p + N @ z
-            if float(c_s @ H @ c_s - 2 * g @ c_s) > mse_cap:
+            if float(c_s @ H @ c_s - 2 * g @ c_s) > mse_cap or not float_safe(c_s):
                 return None
             cur = linear(z)
             if cur is None:
@@ -775,7 +791,7 @@ class _ProgramRules:
                 z_try = step(z, cur[1], cur[2], cur[3], lam)
                 new = linear(z_try)
                 c_try = c_p + N @ z_try
-                if (new is not None and new[0] < cur[0]
+                if (new is not None and new[0] < cur[0] and float_safe(c_try)
                         and float(c_try @ H @ c_try - 2 * g @ c_try) <= mse_cap):
                     z, cur = z_try, new
                     lam = max(lam / 3.0, 1e-4)

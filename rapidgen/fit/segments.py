@@ -266,6 +266,25 @@ def serve_checks(rules: TargetRules, q: FloatArray, ks: IntArray | None = None
     return in_range, ratio_ok, base_ok & ratio_ok
 
 
+#: Largest sum of |coefficient x term| (rad) of a segment's p(s) at a target it serves:
+#: RAPID evaluates p(s) in single precision (num), whose rounding is about 6e-8 of that sum,
+#: so this keeps the controller's phi within ~6e-5 rad (0.003 deg) of the one the rules were
+#: checked with. A piece fitted to a few nearly collinear points can have huge cancelling
+#: coefficients (random panel 25: 34,000 in a 4-term piece, the executed joints 1.6 deg off
+#: the checked ones).
+MAX_TERM_SUM = 1000.0
+
+
+def single_precision_safe(model: Model, s: FloatArray, k: int) -> NDArray[np.bool_]:
+    """Per target of s[N, 5] (m, rad): whether segment k's p(s) keeps its sum of
+    |coefficient x term| within :data:`MAX_TERM_SUM` there."""
+    from rapidgen.fit.basis import design_matrix
+
+    sg = model.segments[k]
+    a = design_matrix(sg.terms, sg.normalisation.apply(model._in_turn(np.asarray(s))))
+    return np.asarray(np.abs(a) @ np.abs(np.asarray(sg.coefs)) <= MAX_TERM_SUM, dtype=bool)
+
+
 def choose_program(model: Model, task: Task, s: FloatArray, cfx: int, phi_ref: FloatArray,
                    baselines: dict[str, Any] | None = None, margin: float = VERIFY_MARGIN
                    ) -> ProgramChoice:
@@ -308,7 +327,7 @@ def choose_program(model: Model, task: Task, s: FloatArray, cfx: int, phi_ref: F
         phi = phi_ref + _wrap(-model.p_segment(s, k) - phi_ref)
         q = task.ik(s, phi, cfx)
         in_range, ratio_ok, base_ok = serve_checks(rules, q)
-        in_range &= model.in_segment(s, k, tol=1e-6)
+        in_range &= model.in_segment(s, k, tol=1e-6) & single_precision_safe(model, s, k)
         ok[k] = in_range & ratio_ok & base_ok
         bad_margin &= ~in_range
         bad_ratio &= ~(in_range & ratio_ok)
@@ -316,7 +335,7 @@ def choose_program(model: Model, task: Task, s: FloatArray, cfx: int, phi_ref: F
         phi_opt[k], q_opt[k] = phi, q
     phi_opt[K], q_opt[K], ok[K] = phi_ref, rules.q_ref, True
     served = ok[:K].any(axis=0)
-    why = {"axis margin or domain": int(np.sum(~served & bad_margin)),
+    why = {"axis margin, domain or single precision": int(np.sum(~served & bad_margin)),
            f"below {SERVE_U_RATIO:.0%} of the reference": int(np.sum(~served & ~bad_margin
                                                                       & bad_ratio)),
            "below a baseline": int(np.sum(~served & ~bad_ratio & bad_base))}
