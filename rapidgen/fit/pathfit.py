@@ -337,7 +337,7 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
               max_degree: int = DEFAULT_MAX_DEGREE, fourier_order: int = 2,
               weighting: str = "none", speed: float = reference.DEFAULT_PROGRAM_SPEED,
               segments: bool = True, branches: tuple[int, ...] | None = None,
-              margin: float = DEFAULT_MARGIN) -> FitOutcome:
+              margin: float = DEFAULT_MARGIN, program_rules: bool = True) -> FitOutcome:
     """Run the whole fit (module docstring) and return the model with its measurements.
 
     ``speed`` (m/s): the programmed TCP speed at which the reference's transitions are checked
@@ -347,7 +347,10 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     configuration. ``margin`` (rad): the axis margin every stage keeps (reference, samples,
     verification, the program's targets; stored in the model for ``generate``);
     ``limit_margin`` (rad): the scale of the limit factor (default
-    :func:`rapidgen.fit.task.limit_scale` of ``margin``).
+    :func:`rapidgen.fit.task.limit_scale` of ``margin``). ``program_rules``: fit each piece
+    of p(s) to the rules of generate's program at the path's targets (:class:`_ProgramRules`;
+    False: the plain least-squares pieces, for ``optimize``, which runs p(s) at every target
+    of the user's own program under its own checks on the controller model).
     """
     timings: dict[str, float] = {}
     if not (math.isfinite(margin) and margin >= 0):
@@ -423,7 +426,8 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
                               "fourier_order": fourier_order}
     pieces = _fit_segments(task, s_dense, ref, samp_s, samp_phi, lo, hi, rng, fit_kw,
                            weighting, split=segments, dt=dt,
-                           program=_ProgramRules(task, s_path, tau, pr, bl, margin),
+                           program=(_ProgramRules(task, s_path, tau, pr, bl, margin)
+                                    if program_rules else None),
                            margin=margin)
     timings["fit_s"] = time.perf_counter() - t3
 
@@ -612,14 +616,12 @@ class _ProgramRules:
         axis margin, 95 % of the reference's U, the baselines (where the reference does), the
         joint speed per metre of path, each inner target's corner and, at the path's ends,
         the first and last step's ramp."""
-        from rapidgen.fit.basis import design_matrix
-        from rapidgen.fit.segments import MAX_TERM_SUM, _ramp_ok, serve_checks
+        from rapidgen.fit.segments import MAX_SINGLE_ERROR, _ramp_ok, serve_checks
 
         ks = np.arange(ka, kb + 1)
         if ks.size == 0:
             return True
-        if float(np.max(np.abs(design_matrix(fr.terms, fr.normalisation.apply(self.s[ks])))
-                        @ np.abs(fr.coefs))) > MAX_TERM_SUM:
+        if float(np.max(_single_error(fr, self.s[ks]))) > MAX_SINGLE_ERROR:
             return False   # RAPID's single precision would not evaluate it closely
         q = self.task.ik(self.s[ks], self.phi(fr, ks), self.cfx)
         if not np.all(serve_checks(self.rules, q, ks)[2]):
@@ -649,7 +651,7 @@ class _ProgramRules:
         from rapidgen.fit.reference import CONTROLLER_LIMIT_SHARE, ZONE_RADIUS, _joint_diff
         from rapidgen.fit.segments import (
             CORNER_SPEED,
-            MAX_TERM_SUM,
+            MAX_SINGLE_ERROR,
             SERVE_U_RATIO,
             serve_checks,
         )
@@ -694,8 +696,9 @@ class _ProgramRules:
         absB = np.abs(Bx_all)
 
         def float_safe(c: FloatArray) -> bool:
-            """Whether RAPID's single precision evaluates p(s) closely (segments.MAX_TERM_SUM)."""
-            return bool(np.max(absB @ np.abs(c)) <= MAX_TERM_SUM)
+            """Whether RAPID's single precision evaluates the sum closely (a first check; the
+            inputs' rounding is judged on the result, segments.MAX_SINGLE_ERROR)."""
+            return bool(np.max(absB @ np.abs(c)) * 2.0 ** -24 <= MAX_SINGLE_ERROR)
 
         def solve(pins: NDArray[np.int64]) -> FloatArray | None:
             """The coefficients under the rules with p(s) through the reference at the
@@ -824,6 +827,13 @@ class _ProgramRules:
         return (fr if best is None else _with_coefs(fr, best[1], S, P)), wanted
 
 
+def _single_error(fr: FitResult, s: FloatArray) -> FloatArray:
+    """:func:`rapidgen.fit.segments.single_error` of fr's p(s) at s[N, 5] (m, rad)."""
+    from rapidgen.fit.segments import single_error
+
+    return single_error(fr.terms, fr.normalisation, fr.coefs, np.asarray(s, dtype=float))
+
+
 def _with_coefs(fr: FitResult, c: FloatArray, S: FloatArray, P: FloatArray) -> FitResult:
     """``fr`` with coefficients c and its error figures (deg) measured anew on its rows."""
     import dataclasses
@@ -898,7 +908,10 @@ def _fit_segments(task: Task, s: FloatArray, ref: reference.PathReference, samp_
                 good = program.ok(ka, kb, fr)
             return good, r
 
-        if program is not None:
+        plain = judge(fr) if program is not None else (False, np.zeros(0))
+        if program is not None and plain[0]:
+            good, r = plain     # the plain fit keeps every rule: it stays as fitted
+        elif program is not None:
             fr_rules, wanted = program.refit(fr, S, P, ka, kb, s[idx])
             good, r = judge(fr_rules)
             more = min(wanted + RULE_SPARE_TERMS, RULE_MAX_TERMS, S.shape[0] // 2)
@@ -912,11 +925,7 @@ def _fit_segments(task: Task, s: FloatArray, ref: reference.PathReference, samp_
                 good_more, r_more = judge(fr_more)
                 if good_more:
                     fr_rules, good, r = fr_more, good_more, r_more
-            good0, r0 = (False, r) if good else judge(fr)
-            if good0:   # the plain fit keeps every rule where the refit does not
-                good, r = good0, r0
-            else:       # the refit: its pins let a program change piece without a kink
-                fr = fr_rules
+            fr = fr_rules       # its pins let a program change piece without a kink
         else:
             good, r = judge(fr)
         return _Piece(a, b, fr, blo, bhi, good, float(np.min(r)), _geomean(r))

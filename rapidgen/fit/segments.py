@@ -266,23 +266,43 @@ def serve_checks(rules: TargetRules, q: FloatArray, ks: IntArray | None = None
     return in_range, ratio_ok, base_ok & ratio_ok
 
 
-#: Largest sum of |coefficient x term| (rad) of a segment's p(s) at a target it serves:
-#: RAPID evaluates p(s) in single precision (num), whose rounding is about 6e-8 of that sum,
-#: so this keeps the controller's phi within ~6e-5 rad (0.003 deg) of the one the rules were
-#: checked with. A piece fitted to a few nearly collinear points can have huge cancelling
-#: coefficients (random panel 25: 34,000 in a 4-term piece, the executed joints 1.6 deg off
-#: the checked ones).
-MAX_TERM_SUM = 1000.0
+#: Largest error (rad) of a segment's p(s) at a target it serves when RAPID evaluates it in
+#: single precision (num): the rounding of the sum (6e-8 of its sum of |coefficient x term|)
+#: and of the inputs (each task variable 2^-23 of its magnitude, moved through p(s)). A piece
+#: fitted to a few nearly collinear points can have huge cancelling coefficients (random panel
+#: 25: 34,000 in a 4-term piece, the executed joints 1.6 deg off the checked ones).
+MAX_SINGLE_ERROR = 1.0e-4
+
+
+def single_error(terms: list[Any], norm: Any, coefs: FloatArray, s: FloatArray) -> FloatArray:
+    """Per point of s[N, 5] (m, rad): a bound (rad) of how far p(s) = sum coefs * terms
+    (normalisation ``norm``) in RAPID's single precision lies from its double-precision value
+    (:data:`MAX_SINGLE_ERROR`)."""
+    from rapidgen.fit.basis import design_matrix
+
+    c = np.asarray(coefs, dtype=float)
+    a = design_matrix(terms, norm.apply(s))
+    p0 = a @ c
+    err = (np.abs(a) @ np.abs(c)) * 2.0 ** -24
+    mag = np.maximum(np.abs(s), np.abs(norm.center)[None, :])
+    for j in range(5):
+        sj = s.copy()
+        sj[:, j] += mag[:, j] * 2.0 ** -23
+        err += np.abs(design_matrix(terms, norm.apply(sj)) @ c - p0)
+    return np.asarray(err, dtype=float)
+
+
+def single_precision_error(model: Model, s: FloatArray, k: int) -> FloatArray:
+    """:func:`single_error` of segment k of ``model`` at s[N, 5] (m, rad)."""
+    sg = model.segments[k]
+    return single_error(sg.terms, sg.normalisation, sg.coefs,
+                        model._in_turn(np.asarray(s, dtype=float)))
 
 
 def single_precision_safe(model: Model, s: FloatArray, k: int) -> NDArray[np.bool_]:
-    """Per target of s[N, 5] (m, rad): whether segment k's p(s) keeps its sum of
-    |coefficient x term| within :data:`MAX_TERM_SUM` there."""
-    from rapidgen.fit.basis import design_matrix
-
-    sg = model.segments[k]
-    a = design_matrix(sg.terms, sg.normalisation.apply(model._in_turn(np.asarray(s))))
-    return np.asarray(np.abs(a) @ np.abs(np.asarray(sg.coefs)) <= MAX_TERM_SUM, dtype=bool)
+    """Per target of s[N, 5]: whether segment k's p(s) is within :data:`MAX_SINGLE_ERROR`
+    of itself when RAPID evaluates it in single precision."""
+    return np.asarray(single_precision_error(model, s, k) <= MAX_SINGLE_ERROR, dtype=bool)
 
 
 def choose_program(model: Model, task: Task, s: FloatArray, cfx: int, phi_ref: FloatArray,

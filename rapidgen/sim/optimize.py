@@ -240,7 +240,7 @@ def optimize_program(files: list[str], out_dir: str, *, model_file: str | None =
         cfxs = {int(c) for c in cfx_run}
         branches = (cfxs.pop(),) if len(cfxs) == 1 else None
         fit = fit_model(path, the_tool, robot, robot_file=robot_name, samples=samples,
-                        seed=seed, progress=progress, branches=branches)
+                        seed=seed, progress=progress, branches=branches, program_rules=False)
         problems = unusable_reasons(fit, path, robot)
         if problems:
             raise UserError("the fit on the painting targets is not usable: "
