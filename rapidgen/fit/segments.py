@@ -266,6 +266,64 @@ def target_rules(task: Task, s: FloatArray, cfx: int, phi_ref: FloatArray,
                        cap=cap, lim=lim * (1 + 1e-9), axis_lim=axis_lim * (1 + 1e-9) + 1e-12)
 
 
+#: U of a target p(s) serves in a program at least this fraction of the reference's there
+#: (above the fit's MIN_U_RATIO): the reference is within 1-2 % of the brute-force optimum at
+#: its worst targets (2-deg grid, corner easing), so 5 % less there cost issue 20's worst
+#: target figure (>= 0.97 of the optimum), e.g. panel 1009: reference 0.987, program 0.955.
+SERVE_U_RATIO = 0.98
+
+
+def serve_checks(rules: TargetRules, q: FloatArray, ks: IntArray | None = None
+                 ) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_]]:
+    """:meth:`TargetRules.checks` of joints q[len(ks), 6] (rad) at targets ``ks`` (all) with
+    the U ratio held to :data:`SERVE_U_RATIO` of the reference: (in range, U ratio,
+    baselines), each later one implying the earlier ones."""
+    in_range, ratio_ok, base_ok = rules.checks(q, ks)
+    k = slice(None) if ks is None else ks
+    U = np.where(in_range, rules.task.manipulability(np.nan_to_num(q)), 0.0)
+    ratio_ok = ratio_ok & (SERVE_U_RATIO * rules.U_ref[k] <= U)
+    return in_range, ratio_ok, base_ok & ratio_ok
+
+
+#: Largest error (rad) of a segment's p(s) at a target it serves when RAPID evaluates it in
+#: single precision (num): the rounding of the sum (6e-8 of its sum of |coefficient x term|)
+#: and of the inputs (each task variable 2^-23 of its magnitude, moved through p(s)). A piece
+#: fitted to a few nearly collinear points can have huge cancelling coefficients (random panel
+#: 25: 34,000 in a 4-term piece, the executed joints 1.6 deg off the checked ones).
+MAX_SINGLE_ERROR = 1.0e-4
+
+
+def single_error(terms: list[Any], norm: Any, coefs: FloatArray, s: FloatArray) -> FloatArray:
+    """Per point of s[N, 5] (m, rad): a bound (rad) of how far p(s) = sum coefs * terms
+    (normalisation ``norm``) in RAPID's single precision lies from its double-precision value
+    (:data:`MAX_SINGLE_ERROR`)."""
+    from rapidgen.fit.basis import design_matrix
+
+    c = np.asarray(coefs, dtype=float)
+    a = design_matrix(terms, norm.apply(s))
+    p0 = a @ c
+    err = (np.abs(a) @ np.abs(c)) * 2.0 ** -24
+    mag = np.maximum(np.abs(s), np.abs(norm.center)[None, :])
+    for j in range(5):
+        sj = s.copy()
+        sj[:, j] += mag[:, j] * 2.0 ** -23
+        err += np.abs(design_matrix(terms, norm.apply(sj)) @ c - p0)
+    return np.asarray(err, dtype=float)
+
+
+def single_precision_error(model: Model, s: FloatArray, k: int) -> FloatArray:
+    """:func:`single_error` of segment k of ``model`` at s[N, 5] (m, rad)."""
+    sg = model.segments[k]
+    return single_error(sg.terms, sg.normalisation, sg.coefs,
+                        model._in_turn(np.asarray(s, dtype=float)))
+
+
+def single_precision_safe(model: Model, s: FloatArray, k: int) -> NDArray[np.bool_]:
+    """Per target of s[N, 5]: whether segment k's p(s) is within :data:`MAX_SINGLE_ERROR`
+    of itself when RAPID evaluates it in single precision."""
+    return np.asarray(single_precision_error(model, s, k) <= MAX_SINGLE_ERROR, dtype=bool)
+
+
 def choose_program(model: Model, task: Task, s: FloatArray, cfx: int, phi_ref: FloatArray,
                    baselines: dict[str, Any] | None = None, margin: float = VERIFY_MARGIN
                    ) -> ProgramChoice:
@@ -274,8 +332,8 @@ def choose_program(model: Model, task: Task, s: FloatArray, cfx: int, phi_ref: F
     reference ``phi_ref[N]`` (rad, on the same branch) baked in.
 
     A segment serves a target only when its phi there keeps every axis ``margin`` (rad)
-    inside its range, lies in the segment's domain, reaches at least :data:`MIN_U_RATIO` of
-    the reference's U, and is not more than :data:`BELOW_TOL` below any baseline of
+    inside its range, lies in the segment's domain, reaches at least :data:`SERVE_U_RATIO`
+    of the reference's U, and is not more than :data:`BELOW_TOL` below any baseline of
     ``baselines`` (name -> :class:`rapidgen.fit.baselines.Baseline` at the same targets)
     where the reference is not. Between neighbouring targets the joint motion per metre of
     path stays within the best feasible baseline's peak (or the reference's own peak when no
@@ -307,8 +365,8 @@ def choose_program(model: Model, task: Task, s: FloatArray, cfx: int, phi_ref: F
     for k in range(K):
         phi = phi_ref + _wrap(-model.p_segment(s, k) - phi_ref)
         q = task.ik(s, phi, cfx)
-        in_range, ratio_ok, base_ok = rules.checks(q)
-        in_range &= model.in_segment(s, k, tol=1e-6)
+        in_range, ratio_ok, base_ok = serve_checks(rules, q)
+        in_range &= model.in_segment(s, k, tol=1e-6) & single_precision_safe(model, s, k)
         ok[k] = in_range & ratio_ok & base_ok
         bad_margin &= ~in_range
         bad_ratio &= ~(in_range & ratio_ok)
@@ -316,8 +374,9 @@ def choose_program(model: Model, task: Task, s: FloatArray, cfx: int, phi_ref: F
         phi_opt[k], q_opt[k] = phi, q
     phi_opt[K], q_opt[K], ok[K] = phi_ref, rules.q_ref, True
     served = ok[:K].any(axis=0)
-    why = {"axis margin or domain": int(np.sum(~served & bad_margin)),
-           "below 95% of the reference": int(np.sum(~served & ~bad_margin & bad_ratio)),
+    why = {"axis margin, domain or single precision": int(np.sum(~served & bad_margin)),
+           f"below {SERVE_U_RATIO:.0%} of the reference": int(np.sum(~served & ~bad_margin
+                                                                      & bad_ratio)),
            "below a baseline": int(np.sum(~served & ~bad_ratio & bad_base))}
 
     dist = np.abs(_wrap(phi_opt - phi_ref[None, :])) / REF_SCALE
@@ -355,14 +414,32 @@ def corner_load(task: Task, s: FloatArray, qa: FloatArray, qb: FloatArray, qc: F
     return np.asarray(np.nan_to_num(load, nan=np.inf), dtype=float)
 
 
+def run_corner_loads(task: Task, s: FloatArray, q: FloatArray, speed: float = CORNER_SPEED
+                     ) -> FloatArray:
+    """:func:`corner_load` at every inner target of a run of consecutive targets s[K, 5]
+    (m, rad) passed with joints q[K, 6] (rad): [K - 2], the same arithmetic target by
+    target."""
+    if s.shape[0] < 3:
+        return np.zeros(0)
+    d = np.maximum(np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1), 1e-6)
+    ds0, ds = d[:-1], d[1:]
+    dq = _joint_diff(np.diff(q, axis=0))
+    v0 = dq[:-1] * (speed / ds0)[:, None]
+    v1 = dq[1:] * (speed / ds)[:, None]
+    r = np.minimum(ZONE_RADIUS, 0.5 * np.minimum(ds0, ds))
+    window = np.maximum(2.0 * r / speed, 1e-6)
+    acc_max = np.asarray(task.robot.qdd_max, dtype=float) * CONTROLLER_LIMIT_SHARE
+    load = np.max(np.abs(v1 - v0) / (window[:, None] * acc_max), axis=-1)
+    return np.asarray(np.nan_to_num(load, nan=np.inf), dtype=float)
+
+
 def corner_limits(task: Task, s: FloatArray, q_ref: FloatArray) -> FloatArray:
     """Per target of s[N, 5]: the corner load (:func:`corner_load`) a program may have there,
     the controller's limit (1) or the reference's own corner where that is harder (the
     reference's easing could not soften it); inf at the first and last target."""
     n = s.shape[0]
     lim = np.full(n, np.inf)
-    for i in range(1, n - 1):
-        lim[i] = max(1.0, float(corner_load(task, s, q_ref[i - 1], q_ref[i], q_ref[i + 1], i)))
+    lim[1:-1] = np.maximum(1.0, run_corner_loads(task, s, q_ref))
     return lim * (1 + 1e-9)
 
 
