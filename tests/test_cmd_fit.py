@@ -21,12 +21,7 @@ from rapidgen.paths.taskpath import TaskPath
 from rapidgen.robot.spec import load_robot
 from rapidgen.robot.tooldata import default_tool, parse_tooldata
 
-
-@pytest.fixture(scope="module")
-def door_model(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("fit") / "model.json"
-    assert main(["fit", "--samples", "300", "--seed", "3", "-q", "-o", str(out)]) == 0
-    return out
+# door_model (tests/conftest.py): ``rapidgen fit --samples 300 --seed 3``, built once per run.
 
 
 def test_fit_writes_a_valid_model_of_the_car_door(door_model: Path) -> None:

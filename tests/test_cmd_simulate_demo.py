@@ -15,12 +15,8 @@ from rapidgen.cli.main import main
 from rapidgen.sim.programs import read_joint_log
 from rapidgen.sim.simulate import read_strategy_csv
 
-
-@pytest.fixture(scope="module")
-def demo_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("demo")
-    assert main(["demo", "-o", str(out), "--samples", "300", "-q"]) == 0
-    return out
+# demo_dir (tests/conftest.py): ``rapidgen demo --samples 300 -q``, built once per run and read
+# by test_report.py too.
 
 
 def test_demo_writes_every_artefact(demo_dir: Path) -> None:
@@ -79,11 +75,14 @@ def test_simulate_cli_without_execution(demo_dir: Path, tmp_path: Path,
 
 def test_simulate_compares_with_an_existing_log(demo_dir: Path, tmp_path: Path) -> None:
     out = tmp_path / "sim"
+    # --no-cycle: the cycle runs and the film are checked through the demo and
+    # test_simulate_cli_without_execution; here it is the comparison with the log.
     rc = main(["simulate", "--model", str(demo_dir / "model.json"), "-o", str(out),
-               "--log", str(demo_dir / "joints.csv"), "--dt", "20"])
+               "--log", str(demo_dir / "joints.csv"), "--dt", "20", "--no-cycle"])
     assert rc == 0
     s = json.loads((out / "summary.json").read_text())
     assert math.isfinite(s["executed_max_abs_diff"])
+    assert not (out / "cycle.json").exists()
 
 
 @pytest.mark.parametrize(

@@ -581,15 +581,16 @@ def test_program_reaches_every_target_on_the_irb140_controller_model(
     assert np.max(np.abs(log.joints[ends] - np.degrees(q_plan))) < 0.01  # the offline plan
 
 
-def test_end_to_end_fit_generate_run_on_the_car_door(tmp_path: Path,
+def test_end_to_end_fit_generate_run_on_the_car_door(door_model: Path, tmp_path: Path,
                                                      capsys: pytest.CaptureFixture[str]) -> None:
-    """rapidgen fit -> rapidgen generate -> the program on the IRB 140 model, with a real fit."""
+    """rapidgen fit -> rapidgen generate -> the program on the IRB 140 model, with a real fit
+    (``door_model``: ``rapidgen fit --samples 300 --seed 3``, tests/conftest.py, shared with
+    test_cmd_fit.py)."""
     controller = pytest.importorskip("rapidgen.controller.model")
     from rapidgen.cli.main import main
     from rapidgen.paths.cardoor import car_door_path
 
-    model_file = tmp_path / "model.json"
-    assert main(["fit", "--samples", "600", "--seed", "2", "-q", "-o", str(model_file)]) == 0
+    model_file = door_model
     out = tmp_path / "rapid"
     for variant in ([], ["--baked"]):
         # fine at every target: the targets are reached exactly (zones blend past them).

@@ -184,7 +184,7 @@ def _rapidgen(*args: str) -> subprocess.CompletedProcess[str]:
 
 def test_fit_to_dev_null_and_through_a_symlink_like_a_redirect(tmp_path: Path) -> None:
     args = ["fit", "--path", str(EXAMPLES / "side_panel.csv"), "--tool",
-            str(EXAMPLES / "my_gun.tooldata"), "--samples", "300", "--force", "-q"]
+            str(EXAMPLES / "my_gun.tooldata"), "--samples", "100", "--force", "-q"]
     res = _rapidgen(*args, "-o", "/dev/null")
     assert res.returncode == 0, res.stderr
     assert stat.S_ISCHR(os.stat("/dev/null").st_mode)

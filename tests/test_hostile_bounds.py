@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 import pytest
-from hostile import run_cli, side_model
+from hostile import run_cli
 from rapidinterp.api import Budget, load_sources
 from rapidinterp.errors import BudgetExceeded, StepBudgetExceeded, TimeBudgetExceeded
 
@@ -28,8 +28,8 @@ TOOL_FILE = EXAMPLES / "my_gun.tooldata"
 
 
 @pytest.fixture(scope="module")
-def model(tmp_path_factory: pytest.TempPathFactory) -> str:
-    return side_model(tmp_path_factory, "bounds_model")
+def model(side_model_100: str) -> str:
+    return side_model_100
 
 
 _run = run_cli

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
-from hostile import run_cli, side_model
+from hostile import run_cli
 
 from rapidgen.cli.main import main
 from rapidgen.errors import UserError
@@ -30,8 +30,8 @@ GUN = Path(film.__file__).parent / "data" / "gun_default.json"
 
 
 @pytest.fixture(scope="module")
-def model(tmp_path_factory: pytest.TempPathFactory) -> str:
-    return side_model(tmp_path_factory, "files_model")
+def model(side_model_100: str) -> str:
+    return side_model_100
 
 
 _run = run_cli

@@ -74,9 +74,29 @@ def test_at_a_fold_the_best_route_is_the_other_family_from_the_start() -> None:
     res = ladder.solve(cost, N, offs)
     assert list(res.index[0]) == [8] * N
     assert res.total[0] == pytest.approx(0.5 * N)
-    want, _ = ladder.brute_force(cost[0, :6], offs)  # the same on a shorter brute-forceable piece
+    # The same on a shorter piece that still holds the fold, against every route through it.
+    want = _cheapest_band_route(cost[0, :6], offs)
+    rng = np.random.default_rng(0)  # the enumeration agrees with ladder.brute_force where cheap
+    small = np.where(rng.uniform(size=(4, 6)) < 0.2, np.inf, rng.uniform(size=(4, 6)))
+    assert _cheapest_band_route(small, offs) == pytest.approx(ladder.brute_force(small, offs)[0])
     sub = ladder.solve(cost[:, :6], 6, offs)
     assert sub.total[0] == pytest.approx(want)
+
+
+def _cheapest_band_route(cost: np.ndarray, offs: np.ndarray) -> float:
+    """The cheapest periodic route through cost[N, G] by enumeration: every start node and
+    every sequence of steps in ``offs``, G * K**(N - 1) routes. These are all the routes of
+    finite cost (any other step is not an edge), so the minimum equals that of
+    ``ladder.brute_force``, which tries all G**N node sequences (3 million for 6 x 12, 10 s)."""
+    import itertools
+
+    N, G = cost.shape
+    best = math.inf
+    for j0 in range(G):
+        for steps in itertools.product(offs.tolist(), repeat=N - 1):
+            route = (j0 + np.concatenate([[0], np.cumsum(steps)])) % G
+            best = min(best, float(cost[np.arange(N), route].sum()))
+    return best
 
 
 def _door_task(n: int = 25) -> tuple[Task, np.ndarray, np.ndarray]:

@@ -1,7 +1,7 @@
 """``report.html``: the page's data against the CSVs and an independent computation, its
 self-containedness and size, and the page itself in headless Chromium (Playwright).
 
-The demo's page is generated once for this module (``rapidgen demo --samples 300``). The
+The demo's page is generated once per run (``rapidgen demo --samples 300``, tests/conftest.py). The
 browser tests need Playwright for Python and Debian's ``chromium`` (``.ci/run`` installs both);
 without them they are skipped with the reason, except on CI, where that is a failure.
 Screenshots of every view are kept in ``test-artifacts/report/`` (git-ignored).
@@ -36,11 +36,8 @@ BROWSER_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
                 "--disable-component-update", "--disable-sync"]
 
 
-@pytest.fixture(scope="module")
-def demo_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("report_demo")
-    assert main(["demo", "-o", str(out), "--samples", "300", "-q"]) == 0
-    return out
+# demo_dir (tests/conftest.py): ``rapidgen demo --samples 300 -q``, built once per run and read
+# by test_cmd_simulate_demo.py too.
 
 
 class _Scan(html.parser.HTMLParser):
