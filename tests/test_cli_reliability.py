@@ -142,15 +142,14 @@ def test_ctrl_c_during_demo_leaves_no_directory(tmp_path: Path,
     assert list(tmp_path.iterdir()) == []
 
 
-def test_failing_simulate_leaves_no_directory(tmp_path: Path,
+def test_failing_simulate_leaves_no_directory(side_model_100: str, tmp_path: Path,
                                               monkeypatch: pytest.MonkeyPatch,
                                               capsys: pytest.CaptureFixture[str]) -> None:
     import rapidgen.sim.plots as plots
     from rapidgen.errors import UserError
 
-    model = tmp_path / "m.json"
-    assert main(["fit", "--path", str(SIDE_CSV), "--tool", str(EXAMPLES / "my_gun.tooldata"),
-                 "--samples", "100", "--force", "-q", "-o", str(model)]) == 0
+    model = tmp_path / "m.json"  # side_panel.csv, my_gun.tooldata, 100 samples (conftest.py)
+    model.write_bytes(Path(side_model_100).read_bytes())
 
     def fails(*a: object, **k: object) -> None:
         raise UserError("plotting failed")
