@@ -41,11 +41,15 @@ def pytest_cmdline_main(config: pytest.Config) -> None:
     """``pytest`` alone runs on one xdist worker per core, ``--dist loadscope`` (a module's
     tests on one worker, so its module fixtures are built once). Set here, not in ``addopts``:
     ``-n`` there would make ``pytest -p no:xdist``, and a venv without pytest-xdist, refuse to
-    start. An explicit ``-n`` (``-n0``: one process), ``--dist``, ``--tx`` or ``--pdb`` wins."""
+    start. An explicit ``-n`` (``-n0``: one process), ``--dist``, ``--tx`` or ``--pdb`` wins.
+    Tests of one file run in this process: loadscope would give them all to one worker."""
     opt = config.option
     if (not config.pluginmanager.hasplugin("xdist") or hasattr(config, "workerinput")
             or opt.numprocesses is not None or opt.dist != "no" or opt.tx
             or getattr(opt, "distload", False) or config.getoption("usepdb", False)):
+        return
+    files = {str(a).split("::")[0] for a in config.args}
+    if len(files) == 1 and files.pop().endswith(".py"):
         return
     n = int(config.hook.pytest_xdist_auto_num_workers(config=config))
     if n < 2:
