@@ -52,3 +52,29 @@ def run_fitted_panel(seed: int, name: str) -> tuple[Any, Any, Any, Any, np.ndarr
     ends = np.cumsum([m.steps for m in ctrl.motions]) - 1
     assert len(ends) == len(path)
     return path, out, prog, ctrl, ends
+
+
+def corner_loads(task: Any, s: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Per inner target of s[N, 5]: the largest axis acceleration of the z10 blend at 1 m/s
+    (twice v500) of joints q[N, 6] (rad) over the controller model's limit
+    (rapidgen.controller.motion.Limits), computed apart from rapidgen.fit.segments."""
+    from rapidgen.controller.motion import Limits
+    from rapidgen.fit.reference import corner_accelerations
+
+    lim = Limits.of(task.robot)
+    dt = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1) / 1.0
+    return np.asarray(np.max(np.abs(corner_accelerations(s, q, dt)) / (lim.qdd_max * lim.margin),
+                             axis=1))
+
+
+def assert_corners_and_ramps(task: Any, s: np.ndarray, q: np.ndarray, q_ref: np.ndarray,
+                             rtol: float, atol: float) -> None:
+    """The program's rules at the targets, from its joints q[N, 6] and the reference's q_ref
+    (rad): every corner within the controller's accelerations or the reference's own corner,
+    and no axis moving further on the first or last step (the ramps) than the reference's."""
+    load, load_ref = corner_loads(task, s, q), corner_loads(task, s, q_ref)
+    assert np.all(load <= np.maximum(1.0, load_ref) * (1 + rtol))
+    for i in (0, s.shape[0] - 2):
+        d, d_ref = np.abs(q[i + 1] - q[i]), np.abs(q_ref[i + 1] - q_ref[i])
+        d[5], d_ref[5] = (min(x, 2 * np.pi - x) for x in (d[5], d_ref[5]))
+        assert np.all(d <= d_ref * (1 + rtol) + atol), i

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from rapid_values import run_fitted_panel
+from rapid_values import assert_corners_and_ramps, run_fitted_panel
 
 from rapidgen.fit.segments import BAKED, SERVE_U_RATIO, corner_load, run_corner_loads
 from rapidgen.fit.task import Task
@@ -18,18 +18,6 @@ from rapidgen.robot import kinematics
 from rapidgen.robot.rotations import quaternion_angle, quaternion_from_matrix
 from rapidgen.robot.spec import load_robot
 from rapidgen.robot.tooldata import default_tool
-
-
-def _corners(task: Task, s: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Per inner target: the largest axis acceleration of the z10 blend at 1 m/s (twice
-    v500) over the controller model's limit (rapidgen.controller.motion.Limits)."""
-    from rapidgen.controller.motion import Limits
-    from rapidgen.fit.reference import corner_accelerations
-
-    lim = Limits.of(task.robot)
-    dt = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1) / 1.0
-    return np.asarray(np.max(np.abs(corner_accelerations(s, q, dt)) / (lim.qdd_max * lim.margin),
-                             axis=1))
 
 
 def test_fitted_panel_is_served_by_p_of_s_within_the_controllers_corners() -> None:
@@ -62,12 +50,7 @@ def test_fitted_panel_is_served_by_p_of_s_within_the_controllers_corners() -> No
     assert max(ang) < 1e-3
     # The corners and ramps, recomputed from the executed joints.
     q_ref = out.reference_targets.q
-    load, load_ref = _corners(task, s, q), _corners(task, s, q_ref)
-    assert np.all(load <= np.maximum(1.0, load_ref) * (1 + 1e-4))
-    for i in (0, s.shape[0] - 2):
-        d, d_ref = np.abs(q[i + 1] - q[i]), np.abs(q_ref[i + 1] - q_ref[i])
-        d[5], d_ref[5] = (min(x, 2 * np.pi - x) for x in (d[5], d_ref[5]))
-        assert np.all(d <= d_ref * (1 + 1e-4) + 1e-7), i
+    assert_corners_and_ramps(task, s, q, q_ref, rtol=1e-4, atol=1e-7)
     U_exec = np.abs(np.linalg.det(kinematics.jacobian(task.robot, q, task.tool_T)))
     U_ref = out.reference_targets.U
     assert np.all(U_exec[k] >= SERVE_U_RATIO * U_ref[k] * (1 - 1e-4))

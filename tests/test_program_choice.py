@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from rapid_values import WOBJ0, run_fitted_panel, tool_value, wobj_value
+from rapid_values import WOBJ0, assert_corners_and_ramps, run_fitted_panel, tool_value, wobj_value
 from rapidinterp.api import load_sources
 from rapidinterp.errors import RapidError
 
@@ -61,27 +61,10 @@ def _check_rules(choice: Any, task: Any, s: np.ndarray, phi_ref: np.ndarray,
     assert choice.qdot_cap is not None
     assert np.all(rate <= np.maximum(choice.qdot_cap, rate_ref) * (1 + 1e-6))
     # The corners (issue 20): the controller's z10 blend at twice the programmed speed within
-    # the axis accelerations the controller model plans with, or the reference's own corner.
-    load, load_ref = _corners(task, s, q), _corners(task, s, q_ref)
-    assert np.all(load <= np.maximum(1.0, load_ref) * (1 + 1e-6))
-    # The start and the stop: no axis moves further on the first or last step than the
+    # the axis accelerations the controller model plans with, or the reference's own corner;
+    # at the start and the stop no axis moves further on the first or last step than the
     # reference's does (the controller's ramps from and to standstill run along them).
-    for i in (0, s.shape[0] - 2):
-        d, d_ref = np.abs(q[i + 1] - q[i]), np.abs(q_ref[i + 1] - q_ref[i])
-        d[5], d_ref[5] = (min(x, 2 * np.pi - x) for x in (d[5], d_ref[5]))
-        assert np.all(d <= d_ref * (1 + 1e-6) + 1e-9), i
-
-
-def _corners(task: Any, s: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Per inner target: the largest axis acceleration of the z10 blend at 1 m/s over the
-    controller model's limit (rapidgen.controller.motion.Limits)."""
-    from rapidgen.controller.motion import Limits
-    from rapidgen.fit.reference import corner_accelerations
-
-    lim = Limits.of(task.robot)
-    dt = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1) / 1.0
-    return np.asarray(np.max(np.abs(corner_accelerations(s, q, dt)) / (lim.qdd_max * lim.margin),
-                             axis=1))
+    assert_corners_and_ramps(task, s, q, q_ref, rtol=1e-6, atol=1e-9)
 
 
 def test_choice_keeps_every_rule_on_random_references() -> None:
