@@ -28,9 +28,10 @@ within qdd / a per metre of path (its acceleration at the TCP's own) or the cons
 |dq| / qdd there (:func:`_fast_steps`; the same rule as the fit's
 ``rapidgen.fit.reference.motion_allowance``, written again here). Where no route keeps
 them, the rules are dropped one by one (that rule first, then the cap, then the axis speeds
-relaxed by factors of 2) and the row says which the optimum keeps. Axes 4 and 6 are taken
-modulo a turn (their ranges exceed one), so the optimum is an upper bound where a route would
-wind axis 4 past +-200 deg.
+relaxed by factors of 2) and the row says which the optimum keeps. Axis 4 is followed through
+its whole range (a node past +-160 deg on the IRB 140 also counts with the value a turn away,
+and steps are taken as they are), so no route winds it out of range; axis 6 (+-400 deg) is
+taken modulo a turn.
 
 Per panel it prints U(executed) / U(optimum) at the targets (geometric mean and worst target;
 the executed U is the controller log's manipulability at the end of each move), the share of
@@ -195,25 +196,38 @@ def optimum(robot: Robot, path: TaskPath, tool_T: FloatArray, margin: float = MA
         cap = float(np.max(step_rate(q[b, :, j], ds))) if n > 1 else None
     if not np.any(ok.any(axis=2).all(axis=1)):
         return None
-    cost = np.where(ok, -np.log(np.where(ok, U, 1.0)), np.inf)      # [8, n, G]
+    # Axis 4's range can exceed a turn (+-200 deg on the IRB 140): a node whose axis 4 lies
+    # past -(range - 360) has a second value a turn away. Both are nodes, and axis 4's steps
+    # are taken as they are, so the route never winds axis 4 out of its range (taking it
+    # modulo a turn let panel 46's route run to -417 deg). Axis 6 stays modulo a turn.
+    q_alt = q.copy()
+    q_alt[..., 3] -= np.sign(q_alt[..., 3]) * 2 * np.pi
+    ok_alt = kinematics.within_limits(robot, q_alt, margin) & (U > 0)
+    jn = np.arange(grid)
+    if np.any(ok_alt):
+        q = np.concatenate([q, q_alt], axis=2)                      # [8, n, 2G, 6]
+        ok = np.concatenate([ok, ok_alt], axis=2)
+        U = np.concatenate([U, U], axis=2)
+        jn = np.concatenate([jn, jn])
+    nodes = jn.size
+    cost = np.where(ok, -np.log(np.where(ok, U, 1.0)), np.inf)      # [8, n, nodes]
     qd_step = np.asarray(robot.qd_max) * ds[:, None] / speed        # [n - 1, 6]
     fast_step = _fast_steps(robot, ds, speed, const_raw)
-    turn = np.abs((np.arange(grid)[None, :] - np.arange(grid)[:, None] + grid // 2) % grid
-                  - grid // 2)
+    turn = np.abs((jn[None, :] - jn[:, None] + grid // 2) % grid - grid // 2)
     tie = 1e-9 * turn                                               # prefer small turns
     q32 = q.astype(np.float32)
 
     def solve(speeds: float | None, use_cap: bool, use_fast: bool = False
               ) -> tuple[float, int, NDArray[np.int64]] | None:
         V = cost[:, 0].copy()
-        back = np.zeros((n, 8, grid), dtype=np.int16)
+        back = np.zeros((n, 8, nodes), dtype=np.int16)
         for i in range(1, n):
-            # Axis by axis over every (from, to) pair of nodes: [8, G from, G to].
-            allow = np.ones((8, grid, grid), dtype=bool)
-            sq = np.zeros((8, grid, grid), dtype=np.float32)
+            # Axis by axis over every (from, to) pair of nodes: [8, nodes from, nodes to].
+            allow = np.ones((8, nodes, nodes), dtype=bool)
+            sq = np.zeros((8, nodes, nodes), dtype=np.float32)
             for ax in range(6):
                 d = np.abs(q32[:, i][:, None, :, ax] - q32[:, i - 1][:, :, None, ax])
-                if ax in (3, 5):
+                if ax == 5:
                     d = np.minimum(d, np.float32(2 * np.pi) - d)
                 if speeds is not None:
                     allow &= d <= np.float32(speeds * qd_step[i - 1, ax] * (1 + 1e-6))
@@ -228,7 +242,7 @@ def optimum(robot: Robot, path: TaskPath, tool_T: FloatArray, margin: float = MA
             back[i] = k
             V = np.take_along_axis(cand, k[:, None, :], axis=1)[:, 0] + cost[:, i]
         flat = int(np.argmin(V))
-        b, j = divmod(flat, grid)
+        b, j = divmod(flat, nodes)
         if not math.isfinite(float(V[b, j])):
             return None
         idx = np.zeros(n, dtype=np.int64)
@@ -255,8 +269,10 @@ def optimum(robot: Robot, path: TaskPath, tool_T: FloatArray, margin: float = MA
     assert got is not None, "with no joint-speed rule a branch with a node everywhere has a route"
     _, b, idx = got
     rows = np.arange(n)
-    phi = np.unwrap(phis[idx])
-    return Optimum(cfx=int(b), phi=phi, q=_unwrap46(q[b, rows, idx]), U=U[b, rows, idx],
+    phi = np.unwrap(phis[jn[idx]])
+    q_route = q[b, rows, idx].copy()
+    q_route[:, 5] = np.unwrap(q_route[:, 5])
+    return Optimum(cfx=int(b), phi=phi, q=q_route, U=U[b, rows, idx],
                    rules=rules, const_phi=const_phi, const_U=const_U, const_q=const_q, cap=cap)
 
 
