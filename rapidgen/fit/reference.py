@@ -905,6 +905,22 @@ def _axes_over(q: FloatArray, allow: FloatArray) -> FloatArray:
                       dtype=float)
 
 
+def _steps_faster(q: FloatArray, q_base: FloatArray, dt: FloatArray, cap: float | None,
+                  allow: FloatArray | None) -> NDArray[np.bool_]:
+    """Per step of the route q[N, 6] (rad, dt[N - 1] s apart): whether its joint speed norm
+    is above ``cap`` (rad/s; None: no cap) or an axis moves more than ``allow[N - 1, 6]`` (rad,
+    :func:`motion_allowance`; None: no such rule), each beyond what the route ``q_base[N, 6]``
+    it replaces did there (its own rate and steps stay allowed; 1e-9 relative for rounding).
+    The check of the smoothing and of the corner easing."""
+    over = np.zeros(max(q.shape[0] - 1, 0), dtype=bool)
+    if cap is not None:
+        over |= ~(_step_rate(q, dt) <= np.maximum(cap, _step_rate(q_base, dt)) * (1 + 1e-9))
+    if allow is not None:
+        own = np.maximum(allow, np.abs(_joint_diff(np.diff(q_base, axis=0))))
+        over |= ~(_axes_over(q, own) <= 1 + 1e-9)
+    return over
+
+
 def _step_rate(q: FloatArray, dt: FloatArray) -> FloatArray:
     """Joint speed norm (rad/s) between neighbours of q[N, 6] (rad) dt[N - 1] (s) apart, each
     step as the reference measures it (:func:`_joint_diff`)."""
@@ -958,17 +974,8 @@ def _smooth_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: 
     # the grid route's rotations are kept at both ends of that step (a few rounds: putting one
     # point back changes its other step too).
     q_grid = task.ik(s, phi, cfx)
-    rate_grid = _step_rate(q_grid, dt)
-    cap_allow = (np.full_like(rate_grid, np.inf) if cap is None
-                 else np.maximum(cap, rate_grid) * (1 + 1e-9))
-    ax_allow = (None if allow is None
-                else np.maximum(allow, np.abs(_joint_diff(np.diff(q_grid, axis=0)))))
     for _ in range(8):
-        q_out = task.ik(s, out, cfx)
-        over = ~(_step_rate(q_out, dt) <= cap_allow)
-        if ax_allow is not None:
-            over |= ~(_axes_over(q_out, ax_allow) <= 1 + 1e-9)
-        fast = np.flatnonzero(over)
+        fast = np.flatnonzero(_steps_faster(task.ik(s, out, cfx), q_grid, dt, cap, allow))
         if fast.size == 0:
             break
         out[fast] = phi[fast]
@@ -1054,14 +1061,8 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
         q_t[idx] = task.ik(s[idx], trial[idx], cfx)
         ok = kinematics.within_limits(task.robot, q_t[idx], margin)
         ok &= task.manipulability(np.nan_to_num(q_t[idx])) >= U_floor[idx]
-        if cap is not None:
-            rate0 = _step_rate(q, dt)
-            rate1 = _step_rate(q_t, dt)
-            fast = ~(rate1 <= np.maximum(cap, rate0) * (1 + 1e-9))
-            ok &= ~(fast[idx - 1] | fast[idx])
-        if allow is not None:
-            before = np.maximum(allow, np.abs(_joint_diff(np.diff(q, axis=0))))
-            fast = ~(_axes_over(q_t, before) <= 1 + 1e-9)
+        if cap is not None or allow is not None:
+            fast = _steps_faster(q_t, q, dt, cap, allow)
             ok &= ~(fast[idx - 1] | fast[idx])
         ex_t = excess(q_t)
         # A change is kept where the corners around it get no worse in total.
@@ -1077,15 +1078,8 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
             # The changes were checked together; with some of them left out a step between
             # a kept and a dropped one can still turn faster than the cap or an axis's
             # allowance: put those back.
-            cap_allow = (np.inf if cap is None
-                         else np.maximum(cap, _step_rate(prev_q, dt)) * (1 + 1e-9))
-            ax_allow = (None if allow is None else
-                        np.maximum(allow, np.abs(_joint_diff(np.diff(prev_q, axis=0)))))
             for _ in range(8):
-                bad_step = ~(_step_rate(q, dt) <= cap_allow)
-                if ax_allow is not None:
-                    bad_step |= ~(_axes_over(q, ax_allow) <= 1 + 1e-9)
-                over = np.flatnonzero(bad_step)
+                over = np.flatnonzero(_steps_faster(q, prev_q, dt, cap, allow))
                 if over.size == 0:
                     break
                 back = np.unique(np.concatenate([over, over + 1]))
