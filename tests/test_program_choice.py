@@ -67,23 +67,27 @@ def _check_rules(choice: Any, task: Any, s: np.ndarray, phi_ref: np.ndarray,
     assert_corners_and_ramps(task, s, q, q_ref, rtol=1e-6, atol=1e-9)
 
 
+def _golden_inputs() -> tuple[Any, Any, np.ndarray, dict[str, Any], np.ndarray]:
+    """(model, task, s[N, 5], baselines, phi = -p(s) rad) of the golden model on its path."""
+    model = load_model(GOLDEN / "model.json")
+    path = load_path(GOLDEN / "path.csv")
+    task = task_for_model(model, load_robot())
+    s, phi_own = task_of_pose(model, path.matrices())
+    bl = baselines_mod.compute_baselines(task, s, np.unwrap(phi_own))
+    return model, task, s, bl, -model.p(s)
+
+
 def test_choice_keeps_every_rule_on_random_references() -> None:
     """The golden fixture's p(s) against seeded random references near it: targets the
     segment cannot serve are baked, every served target keeps the rules, and the reference
     everywhere is always possible."""
-    model = load_model(GOLDEN / "model.json")
-    path = load_path(GOLDEN / "path.csv")
-    robot = load_robot()
-    task = task_for_model(model, robot)
-    s, phi_own = task_of_pose(model, path.matrices())
-    bl = baselines_mod.compute_baselines(task, s, np.unwrap(phi_own))
-    phi_fit = -model.p(s)
+    model, task, s, bl, phi_fit = _golden_inputs()
     rng = np.random.default_rng(11)
     baked_seen = served_seen = False
     for _ in range(12):
         phi_ref = phi_fit + np.radians(rng.normal(0.0, 20.0, s.shape[0]))
         q_ref = task.ik(s, phi_ref, 0)
-        if not np.all(kinematics.within_limits(robot, q_ref, VERIFY_MARGIN)):
+        if not np.all(kinematics.within_limits(task.robot, q_ref, VERIFY_MARGIN)):
             continue
         choice = choose_program(model, task, s, 0, phi_ref, bl)
         _check_rules(choice, task, s, phi_ref, bl)
@@ -100,19 +104,13 @@ def test_choice_changes_to_the_baked_reference_only_where_the_corner_allows() ->
     segment and the baked reference there would make a corner the controller slows down for
     (as measured on random panels, where the changes were where the program slowed); the
     choice keeps every corner within the limits or the reference's own."""
-    model = load_model(GOLDEN / "model.json")
-    path = load_path(GOLDEN / "path.csv")
-    robot = load_robot()
-    task = task_for_model(model, robot)
-    s, phi_own = task_of_pose(model, path.matrices())
-    bl = baselines_mod.compute_baselines(task, s, np.unwrap(phi_own))
-    phi_fit = -model.p(s)
+    model, task, s, bl, phi_fit = _golden_inputs()
     n = s.shape[0]
     tested = 0
     for lo, hi, deg in ((0, n // 2, 8.0), (n // 3, n, -8.0), (1, n - 1, 6.0)):
         phi_ref = phi_fit.copy()
         phi_ref[lo:hi] += math.radians(deg)
-        if not np.all(kinematics.within_limits(robot, task.ik(s, phi_ref, 0), VERIFY_MARGIN)):
+        if not np.all(kinematics.within_limits(task.robot, task.ik(s, phi_ref, 0), VERIFY_MARGIN)):
             continue
         choice = choose_program(model, task, s, 0, phi_ref, bl)
         _check_rules(choice, task, s, phi_ref, bl)
