@@ -1,0 +1,133 @@
+"""Issue 20, the programmed speed held: the corner easing of the path reference
+(rapidgen.fit.reference.ease_corners), checked on seeded random routes against a computation
+of the controller's corner blends and axis speeds written here, and against the controller
+model's own log (rapidgen.sim.cycle at v1000, zone z10)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+
+from rapidgen.controller.motion import Limits
+from rapidgen.fit import reference
+from rapidgen.fit.strategies import continue_joints
+from rapidgen.fit.task import Task, choose_task_frame, limit_scale
+from rapidgen.paths.random_panels import random_panel
+from rapidgen.paths.taskpath import TaskPath
+from rapidgen.robot import kinematics
+from rapidgen.robot.spec import load_robot
+from rapidgen.robot.tooldata import default_tool
+from rapidgen.sim import cycle
+
+ROBOT = load_robot("irb140")
+TOOL = default_tool()
+ZONE = 0.010  # m, z10
+
+
+def _panel(seed: int, n: int) -> tuple[Task, np.ndarray, TaskPath]:
+    """Targets 0, 3, 6, ... of random panel ``seed`` (n of them)."""
+    _, path = random_panel(seed)
+    k = np.arange(0, 3 * n, 3)[:n]
+    sub = TaskPath(p=path.p[k], q=path.q[k], t=None, name="sub", source="built-in")
+    T = sub.matrices()
+    task = Task(robot=ROBOT, tool_T=TOOL.tframe, task_R=choose_task_frame(T[:, :3, :3]),
+                limit_margin=limit_scale(reference.HARD_MARGIN))
+    s, _ = task.task_of_pose(T)
+    s[:, 3] = np.unwrap(s[:, 3])
+    return task, s, sub
+
+
+def _excess(s: np.ndarray, q: np.ndarray, speed: float) -> float:
+    """The corners' total excess over the controller's accelerations (0: all within) of
+    joints q[N, 6] (rad) at targets s[N, 5] run at ``speed`` (m/s): the joint velocity change
+    of the z10 blend over its window (r before and after the corner, r cut to half the
+    shorter neighbour) over the controller model's axis accelerations, minus 1."""
+    lim = Limits.of(ROBOT)
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    d = np.diff(q, axis=0)
+    d[:, 5] = (d[:, 5] + np.pi) % (2 * np.pi) - np.pi        # axis 6 the shorter way
+    vel = d * (speed / ds)[:, None]
+    r = np.minimum(ZONE, 0.5 * np.minimum(ds[:-1], ds[1:]))
+    acc = np.abs(vel[1:] - vel[:-1]) / (2 * r / speed)[:, None]
+    load = np.max(acc / (lim.qdd_max * lim.margin), axis=1)
+    return float(np.sum(np.clip(load - 1, 0, None)))
+
+
+def _jagged(task: Task, s: np.ndarray, seed: int) -> tuple[np.ndarray, int]:
+    """The reference (not eased) with +-2 deg of seeded noise, within the margin."""
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    ref = reference.path_reference(task, s, ds / 0.5, ease=False)
+    rng = np.random.default_rng(seed)
+    phi = ref.phi + np.radians(rng.uniform(-2.0, 2.0, s.shape[0]))
+    ok = kinematics.within_limits(ROBOT, task.ik(s, phi, ref.cfx), reference.HARD_MARGIN)
+    return np.where(ok, phi, ref.phi), ref.cfx
+
+
+@pytest.mark.parametrize("seed", [9, 21])
+def test_easing_lowers_the_controllers_excess_and_keeps_every_rule(seed: int) -> None:
+    task, s, _ = _panel(seed, 30)
+    phi, cfx = _jagged(task, s, seed)
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    dt = ds / 1.0                                               # v1000
+    q0 = task.ik(s, phi, cfx)
+    d0 = np.abs(reference._joint_diff(np.diff(q0, axis=0)))
+    cap = float(np.median(np.linalg.norm(d0, axis=1) / dt))
+    allow = np.quantile(d0, 0.6, axis=0)[None, :].repeat(d0.shape[0], axis=0)
+    free = reference.ease_corners(task, s, phi, cfx, reference.HARD_MARGIN, dt)
+    before = _excess(s, q0, 1.0)
+    assert before > 0.5                      # the noise makes corners the controller slows for
+    assert _excess(s, task.ik(s, free, cfx), 1.0) < before
+    # With a joint-speed cap and a per-axis allowance: never worse, and both kept.
+    eased = reference.ease_corners(task, s, phi, cfx, reference.HARD_MARGIN, dt, cap,
+                                   allow=allow)
+    q1 = task.ik(s, eased, cfx)
+    assert _excess(s, q1, 1.0) <= before
+    assert np.all(kinematics.within_limits(ROBOT, q1, reference.HARD_MARGIN))
+    U0, U1 = task.manipulability(q0), task.manipulability(q1)
+    assert np.all(U1 >= (1 - reference.EASE_U_COST) * U0 * (1 - 1e-12))
+    d1 = np.abs(reference._joint_diff(np.diff(q1, axis=0)))
+    rate0, rate1 = np.linalg.norm(d0, axis=1) / dt, np.linalg.norm(d1, axis=1) / dt
+    assert np.all(rate1 <= np.maximum(cap, rate0) * (1 + 1e-9))
+    assert np.all(d1 <= np.maximum(allow, d0) * (1 + 1e-9))
+
+
+def test_easing_leaves_a_route_within_the_limits_as_it_is() -> None:
+    task, s, _ = _panel(9, 30)
+    phi, cfx = _jagged(task, s, 9)
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    slow = ds / 0.02                                            # 20 mm/s: nothing to ease
+    assert _excess(s, task.ik(s, phi, cfx), 0.02) == 0.0
+    out = reference.ease_corners(task, s, phi, cfx, reference.HARD_MARGIN, slow)
+    np.testing.assert_array_equal(out, phi)
+
+
+@dataclass
+class _Strategy:
+    name: str
+    label: str
+    T: NDArray[np.float64]
+    conf: NDArray[np.int64]
+    feasible: NDArray[np.bool_]
+    why: str = ""
+
+
+def test_the_eased_route_is_slow_on_less_of_the_path_in_the_controller_model() -> None:
+    """The controller model's log at v1000 z10 (its own planner, not the easing's
+    arithmetic): the eased route below 95 % of the speed on less of the path."""
+    task, s, _ = _panel(9, 30)
+    phi, cfx = _jagged(task, s, 5)
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    eased = reference.ease_corners(task, s, phi, cfx, reference.HARD_MARGIN, ds / 1.0)
+    share = []
+    for p in (phi, eased):
+        q = continue_joints(ROBOT, task.ik(s, p, cfx))
+        st = _Strategy("route", "route", task.pose(s, p), kinematics.confdata(ROBOT, q),
+                       np.ones(s.shape[0], dtype=bool))
+        f = cycle.strategy_cycle(st, TOOL.tframe, ROBOT, 1000.0, "z10")
+        assert f.ran, f.why
+        share.append(f.share_slow)
+    assert math.isfinite(share[0]) and share[1] < share[0]
