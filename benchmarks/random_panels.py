@@ -28,7 +28,11 @@ within qdd / a per metre of path (its acceleration at the TCP's own) or the cons
 |dq| / qdd there (:func:`_fast_steps`; the same rule as the fit's
 ``rapidgen.fit.reference.motion_allowance``, written again here). Where no route keeps
 them, the rules are dropped one by one (that rule first, then the cap, then the axis speeds
-relaxed by factors of 2) and the row says which the optimum keeps. Axis 4 is followed through
+relaxed by factors of 2) and the row says which the optimum keeps. Every rule is kept on the
+quarters of each move too (``DURING``: the joints at 1/4, 1/2 and 3/4 of the move, the TCP
+linear, the frame slerped, phi linear, each point the margin inside the ranges; the cap and
+the constant's own steps taken on the same sub-steps), as the controller moves between the
+targets, not only from target to target. Axis 4 is followed through
 its whole range (a node past +-160 deg on the IRB 140 also counts with the value a turn away,
 and steps are taken as they are), so no route winds it out of range; axis 6 (+-400 deg) is
 taken modulo a turn.
@@ -157,6 +161,50 @@ def _fast_steps(robot: Robot, ds: FloatArray, speed: float, q_const: FloatArray 
     return lim
 
 
+#: Points checked during each move, as fractions of the move between two targets: the rules
+#: hold on the quarters of the move too, not only from target to target (issue 20's "the joint
+#: motion between and during the segments"). Panel 35's route kept every axis within its speed
+#: from target to target but passed a wrist singularity between two of them, where the
+#: controller slowed to 27 mm/s at v1000.
+DURING = (0.25, 0.5, 0.75)
+
+
+def _during_joints(robot: Robot, T: FloatArray, phi_own: FloatArray, tool_T: FloatArray,
+                   grid: int) -> FloatArray:
+    """Joints (rad) [n - 1, len(DURING), 8, F, 6] at the points DURING each move of the path
+    T[n, 4, 4] (m) on a phi grid F = 4 * grid (quarter steps of the targets' grid: a move from
+    grid index ja to ja + d passes phi index 4 ja + 4 t d at fraction t): the TCP's position
+    linear in t, the frame at phi = 0 by the geodesic (slerp, scipy) between the two targets',
+    then turned by phi about its z axis, the way the controller's MoveL interpolates."""
+    from scipy.spatial.transform import Rotation, Slerp
+
+    n = T.shape[0]
+    fine = 4 * grid
+    phis = -np.pi + 2 * np.pi * np.arange(fine) / fine
+    c0, s0 = np.cos(-phi_own), np.sin(-phi_own)
+    Rz0 = np.zeros((n, 3, 3))
+    Rz0[:, 0, 0], Rz0[:, 0, 1], Rz0[:, 1, 0], Rz0[:, 1, 1] = c0, -s0, s0, c0
+    Rz0[:, 2, 2] = 1.0
+    R0 = T[:, :3, :3] @ Rz0                    # each target's frame at phi = 0
+    c, sn = np.cos(phis), np.sin(phis)
+    Rphi = np.zeros((fine, 3, 3))
+    Rphi[:, 0, 0], Rphi[:, 0, 1], Rphi[:, 1, 0], Rphi[:, 1, 1] = c, -sn, sn, c
+    Rphi[:, 2, 2] = 1.0
+    inv_tool = np.linalg.inv(tool_T)
+    out = np.full((n - 1, len(DURING), 8, fine, 6), np.nan, dtype=np.float32)
+    for i in range(n - 1):
+        slerp = Slerp([0.0, 1.0], Rotation.from_matrix(R0[i:i + 2]))
+        Rt = slerp(np.asarray(DURING)).as_matrix()                 # [m, 3, 3]
+        Tm = np.zeros((len(DURING), fine, 4, 4))
+        Tm[..., :3, :3] = Rt[:, None] @ Rphi[None]
+        Tm[..., :3, 3] = ((1 - np.asarray(DURING))[:, None] * T[i, :3, 3]
+                          + np.asarray(DURING)[:, None] * T[i + 1, :3, 3])[:, None, :]
+        Tm[..., 3, 3] = 1.0
+        q = kinematics.ik(robot, Tm @ inv_tool)                    # [m, F, 8, 6]
+        out[i] = np.moveaxis(q, 2, 1)
+    return out
+
+
 def optimum(robot: Robot, path: TaskPath, tool_T: FloatArray, margin: float = MARGIN,
             speed: float = SPEED, grid: int = GRID) -> Optimum | None:
     """The brute-force optimum of the module docstring on ``robot`` along ``path`` with the TCP
@@ -188,14 +236,28 @@ def optimum(robot: Robot, path: TaskPath, tool_T: FloatArray, margin: float = MA
     cap: float | None = None
     const_phi, const_U, const_q = math.nan, None, None
     const_raw: FloatArray | None = None  # its joints as the IK gives them (wrapped)
+    const_b = const_j = 0
     if np.any(every):
         worst = np.where(every, np.where(in_range, U, 0.0).min(axis=1), -1.0)
         b, j = np.unravel_index(int(np.argmax(worst)), worst.shape)
         const_phi, const_U, const_q = float(phis[j]), U[b, :, j], _unwrap46(q[b, :, j])
         const_raw = q[b, :, j]
-        cap = float(np.max(step_rate(q[b, :, j], ds))) if n > 1 else None
+        const_b, const_j = int(b), int(j)
     if not np.any(ok.any(axis=2).all(axis=1)):
         return None
+    during = _during_joints(robot, T, phi_own, tool_T, grid) if n > 1 else None
+    m = len(DURING) + 1                                             # sub-steps per move
+    ds_sub = np.repeat(ds / m, m)                                   # [(n - 1) m]
+    const_sub: FloatArray | None = None
+    if const_raw is not None and during is not None:
+        # The constant's joints through every move (its phi is the same grid node DURING it).
+        chain = np.concatenate([const_raw[:-1, None, :],
+                                during[:, :, const_b, 4 * const_j].astype(float)], axis=1)
+        const_sub = np.concatenate([chain.reshape(-1, 6), const_raw[-1:]], axis=0)
+        if np.all(np.isfinite(const_sub)):
+            cap = float(np.max(step_rate(const_sub, ds_sub)))
+        else:
+            const_sub = None  # the constant leaves the arm's reach between two targets
     # Axis 4's range can exceed a turn (+-200 deg on the IRB 140): a node whose axis 4 lies
     # past -(range - 360) has a second value a turn away. Both are nodes, and axis 4's steps
     # are taken as they are, so the route never winds axis 4 out of its range (taking it
@@ -212,10 +274,57 @@ def optimum(robot: Robot, path: TaskPath, tool_T: FloatArray, margin: float = MA
     nodes = jn.size
     cost = np.where(ok, -np.log(np.where(ok, U, 1.0)), np.inf)      # [8, n, nodes]
     qd_step = np.asarray(robot.qd_max) * ds[:, None] / speed        # [n - 1, 6]
-    fast_step = _fast_steps(robot, ds, speed, const_raw)
+    # The motion rule per sub-step of every move [n - 1, m, 6]; from target to target the sum
+    # of a move's sub-steps (what the sub-steps allow together).
+    fast_sub = _fast_steps(robot, ds_sub, speed, const_sub).reshape(-1, m, 6)
+    fast_step = fast_sub.sum(axis=1)
+    q_lo = (np.asarray(robot.q_min) + margin).astype(np.float32)
+    q_hi = (np.asarray(robot.q_max) - margin).astype(np.float32)
     turn = np.abs((jn[None, :] - jn[:, None] + grid // 2) % grid - grid // 2)
     tie = 1e-9 * turn                                               # prefer small turns
     q32 = q.astype(np.float32)
+
+    def _check_during(allow: NDArray[np.bool_], i: int, speeds: float | None, use_cap: bool,
+                      use_fast: bool) -> None:
+        """Clear ``allow[8, from, to]`` of move i - 1 -> i where a sub-step DURING it breaks
+        a rule kept, the arm leaves its reach, or an axis comes within the margin of its range
+        end (axis 4 followed from the move's first node through the move, as it turns)."""
+        assert during is not None
+        bb, fa, tb = np.nonzero(allow)
+        lim_speed = (None if speeds is None else
+                     np.float32(speeds * (1 + 1e-6)) * (qd_step[i - 1] / m).astype(np.float32))
+        lim_fast = (fast_sub[i - 1] * (1 + 1e-6)).astype(np.float32)
+        lim_norm = np.float32((cap or 0.0) * ds[i - 1] / m * (1 + 1e-6))
+        for lo in range(0, bb.size, 200_000):
+            b_, a_, c_ = bb[lo:lo + 200_000], fa[lo:lo + 200_000], tb[lo:lo + 200_000]
+            ja, jb = jn[a_], jn[c_]
+            turn_d = (jb - ja + grid // 2) % grid - grid // 2           # grid steps of phi
+            prev = q32[b_, i - 1, a_]
+            good = np.ones(b_.size, dtype=bool)
+            for k in range(m):
+                if k < m - 1:
+                    nxt = during[i - 1, k, b_, (4 * ja + 4 * DURING[k] * turn_d).astype(
+                        np.int64) % (4 * grid)].copy()
+                    # Axis 4 as it turns from where the move started (a turn away past +-180).
+                    d4 = nxt[:, 3] - prev[:, 3]
+                    nxt[:, 3] = prev[:, 3] + d4 - np.float32(2 * np.pi) * np.round(
+                        d4 / np.float32(2 * np.pi))
+                    good &= np.all((nxt >= q_lo) & (nxt <= q_hi), axis=1)
+                else:
+                    nxt = q32[b_, i, c_]
+                d = np.abs(nxt - prev)
+                d[:, 5] = np.minimum(d[:, 5], np.float32(2 * np.pi) - d[:, 5])
+                with np.errstate(invalid="ignore"):
+                    if lim_speed is not None:
+                        good &= np.all(d <= lim_speed, axis=1)
+                    if use_fast:
+                        good &= np.all(d <= lim_fast[k], axis=1)
+                    if use_cap and cap is not None:
+                        good &= np.einsum("pa,pa->p", d, d) <= lim_norm * lim_norm
+                    good &= np.isfinite(d).all(axis=1)
+                prev = nxt
+            bad = ~good
+            allow[b_[bad], a_[bad], c_[bad]] = False
 
     def solve(speeds: float | None, use_cap: bool, use_fast: bool = False
               ) -> tuple[float, int, NDArray[np.int64]] | None:
@@ -237,6 +346,8 @@ def optimum(robot: Robot, path: TaskPath, tool_T: FloatArray, margin: float = MA
             if use_cap and cap is not None:
                 allow &= sq <= np.float32((cap * ds[i - 1] * (1 + 1e-6)) ** 2)
             allow &= np.isfinite(sq)
+            if during is not None and (speeds is not None or use_cap or use_fast):
+                _check_during(allow, i, speeds, use_cap, use_fast)
             cand = np.where(allow, V[:, :, None] + tie[None], np.inf)
             k = np.argmin(cand, axis=1)                             # [8, Gt]
             back[i] = k
