@@ -567,6 +567,14 @@ def main() -> int:
     print(f"panels drawn {drawn}, paintable (a rotation {math.degrees(MARGIN):g} deg inside the "
           f"ranges at every target) {len(rows)}, programs delivered {len(ok)} "
           f"({len(ok) / max(len(rows), 1):.0%})")
+    refused = [r for r in rows if not r.get("delivered")]
+    if refused:
+        # A panel counts as paintable on its nodes alone (the rule); where even the
+        # optimum links them by no joint-speed rule, no program can paint it at that margin.
+        no_route = [int(r["seed"]) for r in refused if r["opt_rules"] == "none"]  # type: ignore[call-overload]
+        print(f"refused: seeds {[int(r['seed']) for r in refused]}"  # type: ignore[call-overload]
+              f"; of them, the optimum too links the targets by no joint-speed rule at all "
+              f"(e.g. axis 1 through its range end between two targets): {no_route}")
     if not ok:
         return 1
     gm = np.array([r["geomean"] for r in ok], dtype=float)
