@@ -57,7 +57,7 @@ def band(half_width: int) -> IntArray:
 
 def solve(cost: FloatArray | Iterator[FloatArray], n_columns: int, offsets: IntArray,
           edges: EdgeFunction | None = None, periodic: bool = True,
-          edge_cost: FloatArray | None = None) -> LadderResult:
+          edge_cost: FloatArray | None = None, stop_blocked: bool = False) -> LadderResult:
     """Cheapest routes through a batch of ladders (module docstring).
 
     ``cost``: node costs, either an array [B, N, G] or an iterator yielding one column [B, G]
@@ -65,7 +65,8 @@ def solve(cost: FloatArray | Iterator[FloatArray], n_columns: int, offsets: IntA
     the K allowed steps between columns (see :func:`band`). ``edges``: which edges are allowed
     (all, if None). ``periodic``: node indices wrap around (phi is an angle); otherwise a step
     off either end of a column is not allowed. ``edge_cost[K]``: a cost added for each step
-    of that offset (default 0).
+    of that offset (default 0). ``stop_blocked``: stop at the first column no ladder reaches
+    (every total ``inf``, ``blocked`` as without it; the columns after it are not read).
     """
     offsets = np.asarray(offsets, dtype=np.int64)
     cols: Iterator[FloatArray] = (iter(np.moveaxis(np.asarray(cost, dtype=float), 1, 0))
@@ -98,6 +99,10 @@ def solve(cost: FloatArray | Iterator[FloatArray], n_columns: int, offsets: IntA
         V = np.take_along_axis(cand, k[:, :, None], axis=2)[:, :, 0] + c
         newly = (blocked < 0) & ~np.isfinite(V).any(axis=1)
         blocked[newly] = i
+        if stop_blocked and np.all(blocked >= 0):
+            z = np.zeros((B, n_columns), dtype=np.int64)
+            return LadderResult(index=z, steps=z.copy(), total=np.full(B, np.inf),
+                                blocked=blocked)
     total = V.min(axis=1)
     index = np.zeros((B, n_columns), dtype=np.int64)
     steps = np.zeros((B, n_columns), dtype=np.int64)

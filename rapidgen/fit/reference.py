@@ -308,11 +308,15 @@ SLACK = 0.5
 #: (times 1 + the excess over the cap, relative): a route exceeds the cap as rarely and as
 #: little as it can, and only there. In units of the node cost -log W (about 5 per point).
 CAP_PENALTY = 200.0
-#: The same for a step above an axis speed, when no route keeps within the axis speeds.
+#: Where no route keeps every axis within its speed (stage 2), the axis speeds are relaxed
+#: uniformly, by the first of these factors with which a route exists, and the route is the
+#: best by W within them (as the brute-force optimum of benchmarks/random_panels.py relaxes
+#: them, 2x, 4x, 8x, ...). The first, 1, is the axis speeds themselves with the band of phi
+#: steps they bound (the first stage's band is the cap's, or narrower).
+STAGE2_FACTORS = (1.0, 2.0, 4.0, 8.0)
+#: Beyond the last factor (an axis that has to pass a quarter turn between neighbours), the
+#: steps above the axis speeds cost this much times 1 + their excess, up to a quarter turn.
 SPEED_PENALTY = 10000.0
-#: Band of phi steps tried first beyond the axis speeds, in units of what the axis speeds
-#: allow (the whole half turn, 181 offsets, costs about 5x more per path).
-STAGE2_WIDEN = 3
 #: Edges between neighbouring columns computed at once (bounds the memory of the check).
 EDGE_BLOCK = 32
 #: Points of the path whose nodes are computed at once (bounds the memory of a long path).
@@ -379,6 +383,9 @@ class PathReference:
     #: ``fast_steps`` of ``steps``.
     fast_steps: int | None = None
     steps: int = 0
+    #: The factor of :data:`STAGE2_FACTORS` the route keeps the axis speeds within, where no
+    #: route keeps them (``speed_limited`` False); None otherwise and when no factor had a route.
+    speed_factor: float | None = None
 
     @property
     def worst(self) -> int:
@@ -448,15 +455,16 @@ def _step_motion(raw: NDArray[Any]) -> NDArray[Any]:
 
 def band_rules(task: Task, dt: FloatArray, margin: float, weights: FloatArray,
                qdot_cap: float | None, stage: int, slack_scale: float = 1.0,
-               allow: FloatArray | None = None) -> tuple[Any, Any]:
+               allow: FloatArray | None = None, speeds: float = 1.0) -> tuple[Any, Any]:
     """(node_cost, step_cost) of :func:`rapidgen.fit.refine.refine_route`: the node cost and
     the edge rule of :func:`path_reference` (``dt[N - 1]`` s, ``margin`` rad, ``weights[N]``
     the arc-length weights, ``qdot_cap`` rad/s, ``stage``), the cap kept strictly; the slack
     is ``slack_scale`` times ``SLACK`` of the band grid's step motion (the coarse grid's step
     over the band's: the refinement keeps the coarse pass's rule, so that no refined route
     costs more than the coarse one it refines). ``allow[N - 1, 6]`` (rad): the motion rule of
-    :func:`motion_allowance` where the coarse pass kept it."""
-    qd = np.asarray(task.robot.qd_max, dtype=float)
+    :func:`motion_allowance` where the coarse pass kept it. ``speeds``: the factor the coarse
+    pass relaxed the axis speeds by (stage 2)."""
+    qd = np.asarray(task.robot.qd_max, dtype=float) * speeds
     d = np.asarray(dt, dtype=np.float32).reshape(-1)[:, None, None]
     al = (None if allow is None
           else np.asarray(allow, dtype=np.float32)[:, None, None, :])
@@ -630,22 +638,29 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                   if n > 1 and base_q is not None and np.all(np.isfinite(base_q))
                   else np.full((max(n - 1, 0), 6), np.inf, dtype=np.float32))
 
-    def band_for(cap: float | None) -> int:
+    def band_for(cap: float | None, speeds: float | None = None) -> int:
         # The joint speed norm bounds every axis speed, so a cap bounds phi's rate too.
         rate = float(np.max(qd)) if cap is None else min(float(np.max(qd)), cap)
+        if speeds is not None:
+            # Axis speeds relaxed by ``speeds``: phi turns at most sqrt(6) times the joint
+            # speed norm, which those axis speeds bound by their norm.
+            rate = speeds * float(np.linalg.norm(qd))
         h = math.ceil(_PHI_RATE_FACTOR * rate * dt_max / step) + 1
         return max(1, min(h, n_grid // 2))
 
     def run(stage: int, band_cap: float | None, widen: int = 1,
             branches: tuple[int, ...] = branches, cap_slack: bool = _cap_slack,
-            fast: bool = False) -> tuple[ladder.LadderResult, _Nodes]:
+            fast: bool = False, speeds: float | None = None
+            ) -> tuple[ladder.LadderResult, _Nodes]:
         """Stage 1: the axis speeds kept (with ``fast``, the motion allowance too), the cap a
-        penalty, phi steps within what ``band_cap`` (rad/s) allows; 2: both penalties (steps
-        up to a quarter turn per axis), phi steps within ``widen`` times what the axis speeds
-        allow (at most half a turn)."""
+        penalty, phi steps within what ``band_cap`` (rad/s) allows, or, given ``speeds``, the
+        axis speeds times ``speeds`` kept, phi steps within what they allow; 2: both penalties
+        (steps up to a quarter turn per axis), phi steps within ``widen`` times what the axis
+        speeds allow (at most half a turn)."""
         nodes = _Nodes(task, s, phis, margin, branches, w)
-        offs = ladder.band(band_for(band_cap) if stage < 2
+        offs = ladder.band(band_for(band_cap, speeds) if stage < 2
                            else min(widen * band_for(None), n_grid // 2))
+        qd_run = qd if speeds is None else qd * speeds
         G = n_grid
         src = np.mod(np.arange(G)[:, None] - offs[None, :], G)
 
@@ -669,7 +684,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             slack = SLACK * np.fmax(grid, np.roll(grid, 1, axis=2))[:, :, src, :]
             d = dt[lo:hi].astype(np.float32)[:, None, None, None]
             al = fast_allow[lo:hi][:, None, None, None, :] if fast else None
-            out[:, alive] = edge_cost(dq, slack, d, qd, qdot_cap, stage,
+            out[:, alive] = edge_cost(dq, slack, d, qd_run, qdot_cap, stage,
                                       cap_slack=cap_slack, allow=al)
             return out
 
@@ -685,7 +700,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         # A small cost per grid step moved: among routes of equal W, the one that turns less.
         ecost = 1e-6 * np.abs(offs).astype(float)
         res = ladder.solve(nodes.columns(), n, offs, edges=edges, periodic=True,
-                           edge_cost=ecost)
+                           edge_cost=ecost, stop_blocked=speeds is not None)
         return res, nodes
 
     # The band of phi steps first from the cap (a step of phi beyond it would exceed the cap
@@ -717,10 +732,13 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # have no route at any speed); the result is put back on every branch.
     live = tuple(b for b, dead in zip(branches, nodes1.dead, strict=True) if not dead)
 
-    def run_live(widen: int) -> ladder.LadderResult:
+    def run_live(widen: int, speeds: float | None = None) -> ladder.LadderResult:
+        """Stage 2 on the live branches: the axis speeds times ``speeds`` kept (the cap a
+        penalty), or (None) both penalties with phi steps within ``widen`` times the band."""
         if not live:
             return res
-        sub, _ = run(2, None, widen, live)
+        sub, _ = (run(1, None, branches=live, speeds=speeds) if speeds is not None
+                  else run(2, None, widen, live))
         k = np.asarray([branches.index(b) for b in live])
         total = np.full(len(branches), np.inf)
         total[k] = sub.total
@@ -731,15 +749,22 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         blocked[k] = sub.blocked
         return ladder.LadderResult(index=index, steps=steps, total=total, blocked=blocked)
 
-    # Then with the axis speeds a penalty too (a route within them, where one exists, costs
-    # nothing more, so it is still found): first steps of phi up to STAGE2_WIDEN times what
-    # the axis speeds allow (a path that needs a faster turn needs it at few steps, seldom much
-    # faster), then any.
+    # Then the axis speeds relaxed uniformly, by the smallest factor of STAGE2_FACTORS with
+    # which a route exists, the route the best by W within them (issue 20: penalising each
+    # step above the axis speeds instead found the route with the fewest such steps whatever
+    # it cost in U: on seeded panel 46 through a wrist singularity, U 0.004 of the optimum's
+    # and 25 mm/s at v500 there). Beyond the last factor, the axis speeds a penalty with phi
+    # steps up to half a turn.
     stage, widen = 1, 1
+    relax: float | None = None
     if not np.any(np.isfinite(res.total)):
-        res, stage, widen = run_live(STAGE2_WIDEN), 2, STAGE2_WIDEN
-    if not np.any(np.isfinite(res.total)):
-        res, widen = run_live(n_grid), n_grid
+        stage = 2
+        for factor in STAGE2_FACTORS:
+            res, relax = run_live(0, factor), factor
+            if np.any(np.isfinite(res.total)):
+                break
+        else:
+            res, widen, relax = run_live(n_grid), n_grid, None
     outcomes = _branch_outcomes(task, s, phis, margin, branches, res)
     b = int(np.argmin(res.total))
     if not math.isfinite(float(res.total[b])):
@@ -755,8 +780,10 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         def route(r: ladder.LadderResult, k: int) -> FloatArray:
             return np.asarray(phis[r.index[k, 0]] + step * np.cumsum(r.steps[k]), dtype=float)
 
-        rules = band_rules(task, dt, margin, w, qdot_cap, stage, step / refine_step,
-                           allow=fast_allow.astype(float) if fast_kept and stage < 2 else None)
+        rules = band_rules(task, dt, margin, w, qdot_cap, 1 if relax else stage,
+                           step / refine_step,
+                           allow=fast_allow.astype(float) if fast_kept and stage < 2 else None,
+                           speeds=relax or 1.0)
 
         def refined(r: ladder.LadderResult, k: int) -> tuple[FloatArray, float] | None:
             return refine.refine_route(task, s, route(r, k), int(branches[k]), *rules,
@@ -784,8 +811,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             # Those branches' coarse pass again with the cap kept strictly (its slack let
             # the coarse route run above the cap), and refined.
             sub = tuple(branches[k] for k in failed)
-            strict, _ = run(stage, qdot_cap if stage < 2 else None, widen, sub,
-                            cap_slack=False, fast=fast_kept and stage < 2)
+            strict, _ = run(1 if relax else stage, qdot_cap if stage < 2 else None, widen,
+                            sub, cap_slack=False, fast=fast_kept and stage < 2, speeds=relax)
             for j, k in enumerate(failed):
                 if not math.isfinite(float(strict.total[j])):
                     continue
@@ -802,22 +829,27 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             # The rules (and their slack, _route_excess below) are the coarse grid's.
             _, grid_phi, cfx, _ = min(cands, key=lambda c: c[0])
     rule = fast_allow.astype(float) if fast_kept else None
-    phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, rule)
+    # With the axis speeds relaxed, the smoothing and the easing keep the relaxed speeds (the
+    # grid route's own steps stay allowed): unchecked, smoothing the route of seeded panel 46
+    # near a wrist singularity turned axis 4 29x its speed, where the grid route kept 5x.
+    keep = (rule if relax is None
+            else np.asarray(qd[None, :] * relax * dt[:, None], dtype=float))
+    phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, keep)
     if ease:
         # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
         # takes at v1000 needs a quarter of the joint velocity change it takes at v500.
         f = EASE_SPEED_FACTOR
         phi = ease_corners(task, s, phi, cfx, margin, dt / f,
                            None if qdot_cap is None else f * qdot_cap,
-                           allow=rule)
+                           allow=keep)
     W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
-    over_cap, over_speed = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)
-    speed_limited = over_speed.size == 0
-    if over_speed.size:
-        note = (f"no route keeps every axis within its speed at the programmed TCP speed: "
-                f"the reference turns faster at {over_speed.size} of {n - 1} steps (first "
-                f"after path point {int(over_speed[0])})")
+    over_cap, _ = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)
+    # Within the axis speeds (up to the grid's slack) when the first stage or the first
+    # factor (1) found the route.
+    speed_limited = stage < 2 or relax == 1.0
+    if not speed_limited:
+        note = _speed_words(_axes_over(q, qd[None, :] * dt[:, None]), relax)
     elif over_cap.size and qdot_cap is not None:
         note = (f"no route keeps the joint speed norm within the cap "
                 f"{math.degrees(qdot_cap):.0f} deg/s: the reference exceeds it at "
@@ -830,7 +862,32 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         fast_steps = int(np.sum(~(_axes_over(q, rule + slack) <= 1 + 1e-6)))
     return PathReference(cfx=cfx, s=s, phi=phi, grid_phi=grid_phi, W=W, U=U, q=q,
                          branches=outcomes, speed_limited=speed_limited, qdot_cap=qdot_cap,
-                         speed_note=note, fast_steps=fast_steps, steps=max(n - 1, 0))
+                         speed_note=note, fast_steps=fast_steps, steps=max(n - 1, 0),
+                         speed_factor=None if speed_limited else relax)
+
+
+def _speed_words(ratio: FloatArray, factor: float | None) -> str:
+    """The report's sentence on a route that turns faster than the axis speeds: ``ratio[N - 1]``
+    per step, the largest axis motion over what its speed allows at the programmed TCP
+    speed; ``factor`` the relaxation the route keeps (None: none of STAGE2_FACTORS had a
+    route, the speeds were a penalty)."""
+    over = np.flatnonzero(~(ratio <= 1 + 1e-6))
+    top = float(np.max(ratio)) if ratio.size else 0.0
+    tried = ", ".join(f"{f:g}x" for f in STAGE2_FACTORS if f > 1)
+    head = "no route keeps every axis within its speed at the programmed TCP speed"
+    if factor is not None:
+        head += (f": the reference keeps them within {factor:g}x their speeds (the smallest of "
+                 f"{tried} with which a route exists) and maximises U times the range-end "
+                 "factor within them")
+    else:
+        head += (f", nor within {STAGE2_FACTORS[-1]:g}x: the reference turns as few steps "
+                 "faster as it can")
+    if over.size == 0:
+        return head
+    return (f"{head}; it turns an axis faster than its speed at {over.size} of {ratio.size} "
+            f"steps (first after path point {int(over[0])}), at most {top:.2f}x: the "
+            f"controller slows the TCP there, to about 1/{top:.2f} of the programmed speed "
+            "at the worst")
 
 
 def baseline_motion(q: FloatArray) -> FloatArray:
@@ -930,14 +987,16 @@ def _step_rate(q: FloatArray, dt: FloatArray) -> FloatArray:
 def _route_excess(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: FloatArray,
                   cap: float | None, step: float) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """(steps above the cap, steps above an axis speed) of a grid route phi[N] (rad) on
-    branch cfx, with the slack of half a grid step's motion the ladder allows."""
+    branch cfx, with the slack the ladder allows: half the larger motion of one grid step up or
+    down from the step's first point (as :func:`path_reference`'s edges take it; 1e-5
+    relative for their single precision)."""
     q = task.ik(s, phi, cfx)
-    q1 = task.ik(s, phi + step, cfx)
+    up = np.abs(_wrap_diff(task.ik(s, phi + step, cfx) - q))
+    down = np.abs(_wrap_diff(q - task.ik(s, phi - step, cfx)))
+    slack = SLACK * np.fmax(up, down)[:-1]
     dq = np.abs(_joint_diff(np.diff(q, axis=0)))
-    slack = SLACK * np.abs(_wrap_diff(q1 - q))
-    slack = np.fmax(slack[:-1], slack[1:])
     lim = np.asarray(task.robot.qd_max, dtype=float)[None, :] * dt[:, None]
-    fast = np.flatnonzero(~np.all(dq <= lim + slack + 1e-9, axis=1))
+    fast = np.flatnonzero(~np.all(dq <= (lim + slack) * (1 + 1e-5) + 1e-9, axis=1))
     if cap is None:
         return np.zeros(0, dtype=np.int64), fast
     over = _step_rate(q, dt) > cap * (1 + 1e-6)
