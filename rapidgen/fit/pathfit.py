@@ -1193,6 +1193,7 @@ def format_report(out: FitOutcome, output: str | None = None) -> str:
     lines.append(f"  reference  IK branch cfx={ref.cfx} ({_cfx_words(ref.cfx)}); worst U "
                  f"{c['reference_worst_u']:.4f} m^3 at target {c['reference_worst_target']}; "
                  f"{'within the axis speeds' if ref.speed_limited else 'EXCEEDS axis speeds'}"
+                 + (f" (within {ref.speed_factor:g}x them)" if ref.speed_factor else "")
                  + (f", joint speed norm capped at {math.degrees(ref.qdot_cap):.0f} deg/s"
                     if ref.qdot_cap else "")
                  + _fast_words(ref))

@@ -3,7 +3,8 @@
 What the pipeline uses is :func:`path_reference` (issue 11, at the end of this module): on
 every IK branch, the best smooth phi along the whole densified path, an exact shortest path over
 a phi grid (a ladder graph, :mod:`rapidgen.fit.ladder`) whose node cost is -log W (W = U * L,
-:mod:`rapidgen.fit.task`) and whose steps are kept within the axis speeds and, as a penalty,
+:mod:`rapidgen.fit.task`) and whose steps are kept within the axis speeds (where no route keeps
+them, within the smallest uniform relaxation of them that has a route) and, as a penalty,
 within a joint-speed-norm cap; the branch with the best total wins. :func:`paintable` says
 whether a path can be painted at all.
 
@@ -488,8 +489,10 @@ def edge_cost(dq: NDArray[np.float32], slack: NDArray[np.float32], dt: NDArray[n
     its refinement, :mod:`rapidgen.fit.refine`, both use it): cost of edges with joint motion
     dq[..., 6] (rad, :func:`_joint_diff`), the grid's slack[..., 6] (rad) and dt[...] (s,
     broadcast against dq[..., 0]). 0 within the rules, a penalty, inf not allowed. Stage 1:
-    every axis within its speed ``qd[6]`` (rad/s) plus the slack; stage 2: beyond that at
-    ``SPEED_PENALTY`` times the excess, up to a quarter turn per axis. Given ``qdot_cap``
+    every axis within its speed ``qd[6]`` (rad/s; :func:`path_reference`'s stage 2 passes the
+    speeds times a factor of ``STAGE2_FACTORS``) plus the slack; stage 2 (beyond the last
+    factor): beyond that at ``SPEED_PENALTY`` times the excess, up to a quarter turn per axis.
+    Given ``qdot_cap``
     (rad/s), a step above the joint-speed-norm cap costs ``CAP_PENALTY`` times its ratio; with
     ``cap_slack`` the cap too allows the slack (its norm): the coarse pass, whose 2-deg nodes
     cannot follow a route that runs close to the cap, so that the refinement (which keeps the
@@ -592,9 +595,12 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     ``qdot_cap`` (rad/s), a step whose joint speed norm exceeds the cap costs
     ``CAP_PENALTY`` times its excess ratio (no grid slack), so that the route keeps within the
     cap wherever it can and exceeds it only where it must. When no branch has a route within
-    the axis speeds, a step beyond them is allowed up to a quarter turn per axis at a cost of
-    ``SPEED_PENALTY`` times its excess (``speed_limited`` False, ``speed_note`` says at how
-    many steps). The route is exact on the grid (dynamic programming) and deterministic. Every
+    the axis speeds, they are relaxed uniformly by the first factor of ``STAGE2_FACTORS`` with
+    which a route exists and the route is the best by W within them (``speed_limited`` False,
+    ``speed_factor`` that factor, ``speed_note`` says it, at how many steps the route turns an
+    axis faster than its speed and by how much at most); beyond the last factor a step above
+    them is allowed up to a quarter turn per axis at a cost of ``SPEED_PENALTY`` times its
+    excess. The route is exact on the grid (dynamic programming) and deterministic. Every
     branch's route is then refined on a ``refine_step`` grid (rad; None: not) in a narrow band
     about it (:mod:`rapidgen.fit.refine`, the same rules; the coarse pass lets the cap take its
     grid slack for that, the refinement keeps the cap strictly) and the best refined total
