@@ -315,6 +315,12 @@ CAP_PENALTY = 200.0
 #: them, 2x, 4x, 8x, ...). The first, 1, is the axis speeds themselves with the band of phi
 #: steps they bound (the first stage's band is the cap's, or narrower).
 STAGE2_FACTORS = (1.0, 2.0, 4.0, 8.0)
+#: Where a relaxed route's move between neighbours leaves the margin, the edges of that step
+#: whose moves do are taken out and the route computed again, at most this many times.
+MOVE_ROUNDS = 6
+#: Fractions of a move between neighbours where that is checked (as the brute-force optimum
+#: checks its moves).
+MOVE_CHECK = (0.25, 0.5, 0.75)
 #: Beyond the last factor (an axis that has to pass a quarter turn between neighbours), the
 #: steps above the axis speeds cost this much times 1 + their excess, up to a quarter turn.
 SPEED_PENALTY = 10000.0
@@ -656,13 +662,15 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
 
     def run(stage: int, band_cap: float | None, widen: int = 1,
             branches: tuple[int, ...] = branches, cap_slack: bool = _cap_slack,
-            fast: bool = False, speeds: float | None = None
+            fast: bool = False, speeds: float | None = None,
+            banned: dict[int, NDArray[np.bool_]] | None = None
             ) -> tuple[ladder.LadderResult, _Nodes]:
         """Stage 1: the axis speeds kept (with ``fast``, the motion allowance too), the cap a
         penalty, phi steps within what ``band_cap`` (rad/s) allows, or, given ``speeds``, the
         axis speeds times ``speeds`` kept, phi steps within what they allow; 2: both penalties
         (steps up to a quarter turn per axis), phi steps within ``widen`` times what the axis
-        speeds allow (at most half a turn)."""
+        speeds allow (at most half a turn). ``banned``: per step, edges not allowed
+        ([B, G, K] in the pull form of :func:`ladder.solve`)."""
         nodes = _Nodes(task, s, phis, margin, branches, w)
         offs = ladder.band(band_for(band_cap, speeds) if stage < 2
                            else min(widen * band_for(None), n_grid // 2))
@@ -692,6 +700,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             al = fast_allow[lo:hi][:, None, None, None, :] if fast else None
             out[:, alive] = edge_cost(dq, slack, d, qd_run, qdot_cap, stage,
                                       cap_slack=cap_slack, allow=al)
+            for e in range(lo, hi):
+                if banned and e in banned:
+                    out[e - lo][banned[e]] = np.inf
             return out
 
         def edges(i: int) -> NDArray[np.float32]:
@@ -738,13 +749,15 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # have no route at any speed); the result is put back on every branch.
     live = tuple(b for b, dead in zip(branches, nodes1.dead, strict=True) if not dead)
 
-    def run_live(widen: int, speeds: float | None = None) -> ladder.LadderResult:
+    def run_live(widen: int, speeds: float | None = None,
+                 banned: dict[int, NDArray[np.bool_]] | None = None) -> ladder.LadderResult:
         """Stage 2 on the live branches: the axis speeds times ``speeds`` kept (the cap a
-        penalty), or (None) both penalties with phi steps within ``widen`` times the band."""
+        penalty; ``banned`` edges not allowed), or (None) both penalties with phi steps within
+        ``widen`` times the band."""
         if not live:
             return res
-        sub, _ = (run(1, None, branches=live, speeds=speeds) if speeds is not None
-                  else run(2, None, widen, live))
+        sub, _ = (run(1, None, branches=live, speeds=speeds, banned=banned)
+                  if speeds is not None else run(2, None, widen, live))
         k = np.asarray([branches.index(b) for b in live])
         total = np.full(len(branches), np.inf)
         total[k] = sub.total
@@ -761,12 +774,30 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # it cost in U: on seeded panel 46 through a wrist singularity, U 0.004 of the optimum's
     # and 25 mm/s at v500 there). Beyond the last factor, the axis speeds a penalty with phi
     # steps up to half a turn.
+    # A relaxed route turns phi up to several times faster between neighbours, and the
+    # controller moves linearly between them: where the winner's move leaves the margin (seeded
+    # panel 46 at 4x: axis 3 0.5 deg beyond its range end half way between two targets 32 deg
+    # of phi apart, ERR_ROBLIMIT), every edge of that step whose move does is not allowed and
+    # the route is computed again (at most MOVE_ROUNDS times).
     stage, widen = 1, 1
     relax: float | None = None
     if not np.any(np.isfinite(res.total)):
         stage = 2
         for factor in STAGE2_FACTORS:
-            res, relax = run_live(0, factor), factor
+            bans: dict[int, NDArray[np.bool_]] = {}
+            offs = ladder.band(band_for(None, factor))
+            for _ in range(MOVE_ROUNDS):
+                res, relax = run_live(0, factor, bans), factor
+                if not np.any(np.isfinite(res.total)):
+                    break
+                k = int(np.argmin(res.total))
+                out = _moves_out(task, s, phis[res.index[k, 0]] + step * np.cumsum(res.steps[k]),
+                                 int(branches[k]), margin)
+                out = out[[int(e) not in bans for e in out]]
+                if out.size == 0:
+                    break
+                for e in out:
+                    bans[int(e)] = _move_bans(task, s, int(e), phis, offs, live, margin)
             if np.any(np.isfinite(res.total)):
                 break
         else:
@@ -870,6 +901,43 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                          branches=outcomes, speed_limited=speed_limited, qdot_cap=qdot_cap,
                          speed_note=note, fast_steps=fast_steps, steps=max(n - 1, 0),
                          speed_factor=None if speed_limited else relax)
+
+
+def _moves_out(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float
+               ) -> NDArray[np.int64]:
+    """The steps of the route phi[N] (rad) on branch cfx through s[N, 5] whose move (s and phi
+    linear between the neighbours, as the controller's linear move runs) leaves the axis
+    ranges shrunk by ``margin`` (rad) at a quarter, half or three quarters of the way."""
+    from rapidgen.robot import kinematics
+
+    if s.shape[0] < 2:
+        return np.zeros(0, dtype=np.int64)
+    u = np.asarray(MOVE_CHECK)[None, :]
+    su = s[:-1, None, :] * (1 - u[..., None]) + s[1:, None, :] * u[..., None]
+    pu = phi[:-1, None] * (1 - u) + phi[1:, None] * u
+    ok = kinematics.within_limits(task.robot, task.ik(su, pu, cfx), margin)
+    return np.flatnonzero(~ok.all(axis=1)).astype(np.int64)
+
+
+def _move_bans(task: Task, s: FloatArray, e: int, phis: FloatArray, offs: NDArray[np.int64],
+               branches: tuple[int, ...], margin: float) -> NDArray[np.bool_]:
+    """[B, G, K] in the pull form of :func:`rapidgen.fit.ladder.solve`: the edges of step e
+    (from grid phi ``phis`` by ``offs`` grid steps) on ``branches`` whose move leaves the
+    margin (:func:`_moves_out`'s check)."""
+    from rapidgen.robot import kinematics
+
+    G = phis.size
+    step = 2 * math.pi / G
+    u = np.asarray(MOVE_CHECK)
+    su = s[e][None, :] * (1 - u[:, None]) + s[e + 1][None, :] * u[:, None]      # [U, 5]
+    src = np.mod(np.arange(G)[:, None] - offs[None, :], G)                      # [G, K]
+    pu = phis[src][None] + u[:, None, None] * (offs[None, None, :] * step)      # [U, G, K]
+    sb = np.broadcast_to(su[:, None, None, :], (*pu.shape, 5))
+    out = np.zeros((len(branches), G, offs.size), dtype=bool)
+    for b, cfx in enumerate(branches):
+        ok = kinematics.within_limits(task.robot, task.ik(sb, pu, cfx), margin)
+        out[b] = ~ok.all(axis=0)
+    return out
 
 
 def _speed_words(ratio: FloatArray, factor: float | None) -> str:
