@@ -129,6 +129,7 @@ def test_the_smallest_relaxation_with_a_route_and_the_best_route_within_it(seed:
     # above the speeds and the largest ratio, from the route's joints.
     r = np.array([_ratio(q, slack, dt, i, ref.cfx)[j[i], j[i + 1]] for i in range(dt.size)])
     assert np.all(r <= 4.0 + 1e-5)
+    assert reference._moves_out(task, s, ref.phi, ref.cfx, reference.HARD_MARGIN).size == 0
     d = np.abs(np.diff(ref.q, axis=0))
     d[:, 5] = np.minimum(d[:, 5], 2 * math.pi - d[:, 5])
     over = np.max(d / (np.asarray(ROBOT.qd_max)[None, :] * dt[:, None]), axis=1)
@@ -169,3 +170,35 @@ def test_the_ladder_stops_at_the_first_column_no_route_reaches() -> None:
     full = ladder.solve(cost, 12, offs)
     stop = ladder.solve(cost, 12, offs, stop_blocked=True)
     assert np.array_equal(full.total, stop.total) and np.array_equal(full.index, stop.index)
+
+
+@pytest.mark.parametrize("seed", [2, 4])
+def test_the_edges_taken_out_are_the_moves_that_leave_the_margin(seed: int) -> None:
+    # A random route of phi steps up to 6 deg through a piece of a seeded panel: the edges a
+    # step's check takes out, read at the route's own edge, are the steps whose move (s and
+    # phi linear between the neighbours) leaves the margin.
+    task, s, _ = _piece(seed)
+    rng = np.random.default_rng(seed)
+    step = 2 * math.pi / G
+    offs = ladder.band(3)
+    k = rng.integers(0, offs.size, s.shape[0] - 1)
+    j0 = int(rng.integers(0, G))
+    phi = -math.pi + step * (j0 + np.concatenate([[0], np.cumsum(offs[k])]))
+    jn = np.mod(j0 + np.concatenate([[0], np.cumsum(offs[k])]), G)
+    phis = -math.pi + step * np.arange(G)
+    counts = []
+    for cfx in range(8):
+        out = set(reference._moves_out(task, s, phi, cfx, reference.HARD_MARGIN).tolist())
+        got = {e for e in range(s.shape[0] - 1)
+               if reference._move_bans(task, s, e, phis, offs, (cfx,),
+                                       reference.HARD_MARGIN)[0, jn[e + 1], k[e]]}
+        assert got == out
+        # Independently: the joints at a quarter, half and three quarters of each move.
+        for e in range(s.shape[0] - 1):
+            u = np.array([0.25, 0.5, 0.75])
+            q = task.ik(s[e][None] * (1 - u[:, None]) + s[e + 1][None] * u[:, None],
+                        phi[e] * (1 - u) + phi[e + 1] * u, cfx)
+            inside = kinematics.within_limits(ROBOT, q, reference.HARD_MARGIN).all()
+            assert (e in out) == (not inside)
+        counts.append(len(out))
+    assert min(counts) > 0 and max(counts[:2]) < s.shape[0] - 1   # both kinds of step
