@@ -494,9 +494,13 @@ def one(seed: int, robot: Robot, samples: int, robot_file: str = "irb140"
     row["fit_cpu_s"] = time.process_time() - c0
     row["segments"] = len(out.model.segments)
     row["baked"] = int(out.model.errors["path"].get("baked_targets", 0))
+    from rapidinterp.errors import RapidError
+
     try:
         q_exec, U_exec = run_program(out, path, robot)
-    except (UserError, RuntimeError) as exc:
+    except (UserError, RuntimeError, RapidError) as exc:
+        # A program that stops on the controller (e.g. ERR_ROBLIMIT between two targets) is
+        # a panel without a program, recorded as such, not the end of the run.
         row.update(delivered=False, why=f"generate/run: {exc}")
         return row
     row["delivered"] = True
