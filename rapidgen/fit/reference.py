@@ -869,8 +869,11 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # With the axis speeds relaxed, the smoothing and the easing keep the relaxed speeds (the
     # grid route's own steps stay allowed): unchecked, smoothing the route of seeded panel 46
     # near a wrist singularity turned axis 4 29x its speed, where the grid route kept 5x.
-    keep = (rule if relax is None
-            else np.asarray(qd[None, :] * relax * dt[:, None], dtype=float))
+    # Without the motion rule (no feasible baseline, or it cost too much U) they keep the
+    # axis speeds the ladder kept: unchecked, the smoothing and easing of seeded panel 4015's
+    # route turned axes 1.30x their speeds at 22 steps, where the grid route kept 1.11x.
+    speeds = np.asarray(qd[None, :] * (relax or 1.0) * dt[:, None], dtype=float)
+    keep = speeds if rule is None else np.minimum(rule, speeds)
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, keep)
     if ease:
         # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
