@@ -78,3 +78,25 @@ def assert_corners_and_ramps(task: Any, s: np.ndarray, q: np.ndarray, q_ref: np.
         d, d_ref = np.abs(q[i + 1] - q[i]), np.abs(q_ref[i + 1] - q_ref[i])
         d[5], d_ref[5] = (min(x, 2 * np.pi - x) for x in (d[5], d_ref[5]))
         assert np.all(d <= d_ref * (1 + rtol) + atol), i
+
+
+def panel_piece(seed: int, n: int, every: int) -> tuple[Any, np.ndarray]:
+    """(IRB 140 task with the default gun, task points s[n, 5] m/rad, s[:, 3] unwrapped) of
+    targets 0, every, 2 every, ... of seeded random panel ``seed`` (n of them)."""
+    from rapidgen.fit import reference
+    from rapidgen.fit.task import Task, choose_task_frame, limit_scale
+    from rapidgen.paths.random_panels import random_panel
+    from rapidgen.paths.taskpath import TaskPath
+    from rapidgen.robot.spec import load_robot
+    from rapidgen.robot.tooldata import default_tool
+
+    _, path = random_panel(seed)
+    k = np.arange(0, every * n, every)[:n]
+    sub = TaskPath(p=path.p[k], q=path.q[k], t=None, name="sub", source="built-in")
+    T = sub.matrices()
+    task = Task(robot=load_robot("irb140"), tool_T=default_tool().tframe,
+                task_R=choose_task_frame(T[:, :3, :3]),
+                limit_margin=limit_scale(reference.HARD_MARGIN))
+    s, _ = task.task_of_pose(T)
+    s[:, 3] = np.unwrap(s[:, 3])
+    return task, s

@@ -11,29 +11,16 @@ import re
 
 import numpy as np
 import pytest
+from rapid_values import panel_piece
 
 from rapidgen.errors import UserError
 from rapidgen.fit import reference, refine
-from rapidgen.fit.task import Task, choose_task_frame, limit_scale
-from rapidgen.paths.random_panels import random_panel
-from rapidgen.paths.taskpath import TaskPath
+from rapidgen.fit.task import Task
 from rapidgen.robot.spec import load_robot
 from rapidgen.robot.tooldata import default_tool
 
 ROBOT = load_robot()
 TOOL = default_tool()
-
-
-def _panel(seed: int, n: int, every: int) -> tuple[Task, np.ndarray]:
-    _, path = random_panel(seed)
-    k = np.arange(0, every * n, every)[:n]
-    sub = TaskPath(p=path.p[k], q=path.q[k], t=None, name="sub", source="built-in")
-    T = sub.matrices()
-    task = Task(robot=ROBOT, tool_T=TOOL.tframe, task_R=choose_task_frame(T[:, :3, :3]),
-                limit_margin=limit_scale(reference.HARD_MARGIN))
-    s, _ = task.task_of_pose(T)
-    s[:, 3] = np.unwrap(s[:, 3])
-    return task, s
 
 
 def _tables(task: Task, s: np.ndarray, phi: np.ndarray, cfx: int, step: float
@@ -83,7 +70,7 @@ def _route_cost(route: tuple[int, ...], phi: np.ndarray, cost: np.ndarray, q: np
 
 @pytest.mark.parametrize("seed", [3, 11])
 def test_refined_route_is_the_cheapest_of_its_band_by_enumeration(seed: int) -> None:
-    task, s = _panel(seed, 5, 4)
+    task, s = panel_piece(seed, 5, 4)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     dt = ds / 0.5
     coarse = reference.path_reference(task, s, dt, refine_step=None, ease=False,
@@ -112,7 +99,7 @@ def test_refined_route_is_the_cheapest_of_its_band_by_enumeration(seed: int) -> 
 
 
 def test_the_largest_margin_named_is_the_largest_that_has_a_route() -> None:
-    task, s = _panel(2, 8, 3)
+    task, s = panel_piece(2, 8, 3)
     top = reference.largest_margin(task, s)
     shrink = top - math.radians(0.34)         # the best rotation then keeps 0.34 deg
     narrow = dataclasses.replace(ROBOT, q_min=ROBOT.q_min + shrink, q_max=ROBOT.q_max - shrink)

@@ -11,13 +11,12 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 from numpy.typing import NDArray
+from rapid_values import panel_piece
 
 from rapidgen.controller.motion import Limits
 from rapidgen.fit import reference
 from rapidgen.fit.strategies import continue_joints
-from rapidgen.fit.task import Task, choose_task_frame, limit_scale
-from rapidgen.paths.random_panels import random_panel
-from rapidgen.paths.taskpath import TaskPath
+from rapidgen.fit.task import Task
 from rapidgen.robot import kinematics
 from rapidgen.robot.spec import load_robot
 from rapidgen.robot.tooldata import default_tool
@@ -26,19 +25,6 @@ from rapidgen.sim import cycle
 ROBOT = load_robot("irb140")
 TOOL = default_tool()
 ZONE = 0.010  # m, z10
-
-
-def _panel(seed: int, n: int) -> tuple[Task, np.ndarray, TaskPath]:
-    """Targets 0, 3, 6, ... of random panel ``seed`` (n of them)."""
-    _, path = random_panel(seed)
-    k = np.arange(0, 3 * n, 3)[:n]
-    sub = TaskPath(p=path.p[k], q=path.q[k], t=None, name="sub", source="built-in")
-    T = sub.matrices()
-    task = Task(robot=ROBOT, tool_T=TOOL.tframe, task_R=choose_task_frame(T[:, :3, :3]),
-                limit_margin=limit_scale(reference.HARD_MARGIN))
-    s, _ = task.task_of_pose(T)
-    s[:, 3] = np.unwrap(s[:, 3])
-    return task, s, sub
 
 
 def _excess(s: np.ndarray, q: np.ndarray, speed: float) -> float:
@@ -69,7 +55,7 @@ def _jagged(task: Task, s: np.ndarray, seed: int) -> tuple[np.ndarray, int]:
 
 @pytest.mark.parametrize("seed", [9, 21])
 def test_easing_lowers_the_controllers_excess_and_keeps_every_rule(seed: int) -> None:
-    task, s, _ = _panel(seed, 30)
+    task, s = panel_piece(seed, 30, 3)
     phi, cfx = _jagged(task, s, seed)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     dt = ds / 1.0                                               # v1000
@@ -96,7 +82,7 @@ def test_easing_lowers_the_controllers_excess_and_keeps_every_rule(seed: int) ->
 
 
 def test_easing_leaves_a_route_within_the_limits_as_it_is() -> None:
-    task, s, _ = _panel(9, 30)
+    task, s = panel_piece(9, 30, 3)
     phi, cfx = _jagged(task, s, 9)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     slow = ds / 0.02                                            # 20 mm/s: nothing to ease
@@ -118,7 +104,7 @@ class _Strategy:
 def test_the_eased_route_is_slow_on_less_of_the_path_in_the_controller_model() -> None:
     """The controller model's log at v1000 z10 (its own planner, not the easing's
     arithmetic): the eased route below 95 % of the speed on less of the path."""
-    task, s, _ = _panel(9, 30)
+    task, s = panel_piece(9, 30, 3)
     phi, cfx = _jagged(task, s, 5)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     eased = reference.ease_corners(task, s, phi, cfx, reference.HARD_MARGIN, ds / 1.0)
