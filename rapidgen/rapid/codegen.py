@@ -99,7 +99,7 @@ from rapidgen.rapid.formatting import (
     to_float32,
 )
 from rapidgen.rapid.templates import make_environment
-from rapidgen.robot.configurations import nearest_configurations
+from rapidgen.robot.configurations import check_linear_moves, nearest_configurations
 from rapidgen.robot.rotations import (
     matrix_from_quaternion,
     matrix_from_zyz,
@@ -806,7 +806,8 @@ def render_program(model: Model, path: TaskPath, source: str = "<model>",
         T_new, seg_of, cfx_plan = program_poses(
             model, path, opts.baked and opts.bake == "reference", robot,
             fallback=opts.fallback and not opts.baked)
-        _, conf = plan_configurations(robot, T_new, tool.tframe, cfx_plan)
+        q_plan, conf = plan_configurations(robot, T_new, tool.tframe, cfx_plan)
+        check_linear_moves(robot, T_new, tool.tframe, q_plan)
     except UserError as exc:
         if path.source and path.source != "built-in" and exc.pos.file is None:
             raise UserError(exc.message, SourcePos(path.source)) from None

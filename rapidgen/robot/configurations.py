@@ -29,6 +29,11 @@ from numpy.typing import NDArray
 
 from rapidgen.errors import UserError
 from rapidgen.robot.kinematics import confdata, ik_tcp
+from rapidgen.robot.rotations import (
+    matrix_from_quaternion,
+    quaternion_from_matrix,
+    quaternion_slerp,
+)
 from rapidgen.robot.spec import Robot
 
 FloatArray = NDArray[np.float64]
@@ -101,3 +106,64 @@ def nearest_configurations(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray,
     first = int(conf[0, 3]) if n else 0
     return PathConfigurations(q=q, conf=conf, reached=reached,
                               branch=follow if follow is not None else first)
+
+
+#: Points checked inside every linear move by :func:`check_linear_moves` (fractions k / 16).
+MOVE_SAMPLES = 16
+
+
+def check_linear_moves(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: FloatArray,
+                       samples: int = MOVE_SAMPLES) -> None:
+    """Raise :class:`UserError` where a linear move between neighbouring targets takes an axis
+    out of its range or the TCP out of reach on the way.
+
+    ``T_tcp[N, 4, 4]`` (m) are the targets, ``q[N, 6]`` (rad) the joints the controller
+    reaches at them (:func:`nearest_configurations`). Each move is followed as MoveL runs it:
+    the TCP's position linear, its orientation by quaternion slerp, at ``samples - 1`` points
+    inside it, each taking the IK solution nearest the point before (axes 1, 2, 3 and 5 as they
+    come, axes 4 and 6 the in-range value nearest). A target pose within the ranges does not
+    make the move between two of them so: the controller stops there (50050 "position outside
+    reach") and the paint line with it.
+    """
+    n = T_tcp.shape[0]
+    if n < 2:
+        return
+    u = np.arange(1, samples) / samples
+    quat = quaternion_from_matrix(T_tcp[:, :3, :3])
+    Q = quaternion_slerp(quat[:-1, None, :], quat[1:, None, :], u[None, :])
+    T = np.zeros((n - 1, u.size, 4, 4))
+    T[..., :3, :3] = matrix_from_quaternion(Q)
+    T[..., :3, 3] = (T_tcp[:-1, None, :3, 3] * (1 - u)[None, :, None]
+                     + T_tcp[1:, None, :3, 3] * u[None, :, None])
+    T[..., 3, 3] = 1.0
+    sols = ik_tcp(robot, T, tool_T, within_limits=False)          # [n - 1, m, K, 6]
+    prev = np.asarray(q[:-1], dtype=float)
+    rows = np.arange(n - 1)
+    lo, hi = np.asarray(robot.q_min), np.asarray(robot.q_max)
+    for k in range(u.size):
+        with np.errstate(invalid="ignore"):
+            d = np.max(np.abs(sols[:, k] - prev[:, None, :]), axis=-1)   # [n - 1, K]
+        d = np.where(np.isnan(d), np.inf, d)
+        j = np.argmin(d, axis=1)
+        cur = sols[rows, k, j]
+        lost = ~np.isfinite(d[rows, j]) & np.all(np.isfinite(prev), axis=1)
+        out = np.isfinite(cur) & ((cur < lo - 1e-9) | (cur > hi + 1e-9))
+        bad = lost | out.any(axis=1)
+        if np.any(bad):
+            i = int(np.argmax(bad))
+            where = f"{u[k]:.0%} of the way"
+            if lost[i]:
+                what = f"the TCP would leave the {robot.name}'s reach {where}"
+            else:
+                a = int(np.argmax(out[i]))
+                v = float(np.degrees(cur[i, a]))
+                end = float(np.degrees(hi[a] if cur[i, a] > hi[a] else lo[a]))
+                what = (f"axis {a + 1} would be at {v:.2f} deg, {abs(v - end):.2f} deg beyond "
+                        f"its range {np.degrees(lo[a]):g}..{np.degrees(hi[a]):g} deg, {where}")
+            raise UserError(
+                f"path target {i + 1} -> {i + 2}: the linear move between them (MoveL) passes "
+                f"outside the arm's range although both targets are inside: {what}; the "
+                "controller would stop there (50050 position outside reach). The rotation "
+                "turns too far between these two targets: fit with a larger axis margin "
+                "(rapidgen fit --margin DEG) or add targets between them")
+        prev = np.where(np.isfinite(cur), cur, prev)
