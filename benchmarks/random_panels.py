@@ -132,6 +132,15 @@ def _unwrap46(q: FloatArray) -> FloatArray:
     return out
 
 
+def _rot_z(a: FloatArray) -> FloatArray:
+    """Rotations about z by the angles a[...] (rad): R[..., 3, 3]."""
+    c, sn = np.cos(a), np.sin(a)
+    R = np.zeros((*np.shape(a), 3, 3))
+    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1] = c, -sn, sn, c
+    R[..., 2, 2] = 1.0
+    return R
+
+
 def _fast_steps(robot: Robot, ds: FloatArray, speed: float, q_const: FloatArray | None
                 ) -> FloatArray:
     """Per step and axis (rad) [N - 1, 6]: how far the axis may move between neighbouring
@@ -181,15 +190,8 @@ def _during_joints(robot: Robot, T: FloatArray, phi_own: FloatArray, tool_T: Flo
     n = T.shape[0]
     fine = 4 * grid
     phis = -np.pi + 2 * np.pi * np.arange(fine) / fine
-    c0, s0 = np.cos(-phi_own), np.sin(-phi_own)
-    Rz0 = np.zeros((n, 3, 3))
-    Rz0[:, 0, 0], Rz0[:, 0, 1], Rz0[:, 1, 0], Rz0[:, 1, 1] = c0, -s0, s0, c0
-    Rz0[:, 2, 2] = 1.0
-    R0 = T[:, :3, :3] @ Rz0                    # each target's frame at phi = 0
-    c, sn = np.cos(phis), np.sin(phis)
-    Rphi = np.zeros((fine, 3, 3))
-    Rphi[:, 0, 0], Rphi[:, 0, 1], Rphi[:, 1, 0], Rphi[:, 1, 1] = c, -sn, sn, c
-    Rphi[:, 2, 2] = 1.0
+    R0 = T[:, :3, :3] @ _rot_z(-phi_own)     # each target's frame at phi = 0
+    Rphi = _rot_z(phis)
     inv_tool = np.linalg.inv(tool_T)
     out = np.full((n - 1, len(DURING), 8, fine, 6), np.nan, dtype=np.float32)
     for i in range(n - 1):
@@ -217,10 +219,7 @@ def optimum(robot: Robot, path: TaskPath, tool_T: FloatArray, margin: float = MA
     phis = -np.pi + 2 * np.pi * np.arange(grid) / grid
     # The TCP frame turned about its own z axis from the path's rotation to each grid phi.
     a = phis[None, :] - phi_own[:, None]
-    c, sn = np.cos(a), np.sin(a)
-    Rz = np.zeros((n, grid, 3, 3))
-    Rz[..., 0, 0], Rz[..., 0, 1], Rz[..., 1, 0], Rz[..., 1, 1] = c, -sn, sn, c
-    Rz[..., 2, 2] = 1.0
+    Rz = _rot_z(a)
     Tt = np.repeat(T[:, None], grid, axis=1)
     Tt[..., :3, :3] = T[:, None, :3, :3] @ Rz
     q = kinematics.ik(robot, Tt @ np.linalg.inv(tool_T))          # [n, G, 8, 6]
