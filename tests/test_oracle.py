@@ -2,9 +2,10 @@
 keeps its joint-speed rules during every move, not only from target to target.
 
 Checked independently of the oracle's own interpolation: the poses DURING each move are the
-controller's (position linear, orientation by quaternion slerp between the two targets' TCP
-frames at the route's phi, :func:`rapidgen.robot.rotations.quaternion_slerp`), their joints
-the in-range IK solution nearest the route's (:func:`rapidgen.robot.kinematics.ik_tcp`).
+controller's, followed as generate follows a program's MoveL
+(:func:`rapidgen.robot.configurations.linear_move_joints`: position linear, orientation by
+quaternion slerp between the two targets' TCP frames at the route's phi, each point the IK
+solution nearest the point before).
 """
 
 from __future__ import annotations
@@ -18,12 +19,8 @@ import pytest
 from rapidgen.fit.task import Task, choose_task_frame
 from rapidgen.paths.random_panels import random_panel
 from rapidgen.paths.taskpath import TaskPath
-from rapidgen.robot import kinematics
-from rapidgen.robot.rotations import (
-    matrix_from_quaternion,
-    quaternion_from_matrix,
-    quaternion_slerp,
-)
+from rapidgen.robot.configurations import linear_move_joints
+from rapidgen.robot.rotations import quaternion_from_matrix
 from rapidgen.robot.spec import load_robot
 from rapidgen.robot.tooldata import default_tool
 
@@ -45,30 +42,10 @@ def _during_motion(robot, path: TaskPath, tool_T, opt: rp.Optimum) -> tuple[np.n
     task = Task(robot=robot, tool_T=tool_T, task_R=choose_task_frame(T[:, :3, :3]))
     s, _ = task.task_of_pose(T)
     Tr = task.pose(s, opt.phi)                              # the route's TCP frames
-    quat = quaternion_from_matrix(Tr[:, :3, :3])
-    m = len(rp.DURING) + 1
-    steps = np.zeros((len(T) - 1, m, 6))
-    mids = np.zeros((len(T) - 1, m - 1, 6))
-    for i in range(len(T) - 1):
-        prev = opt.q[i]
-        for k in range(m):
-            if k < m - 1:
-                t = rp.DURING[k]
-                Tm = np.eye(4)
-                Tm[:3, :3] = matrix_from_quaternion(quaternion_slerp(quat[i], quat[i + 1], t))
-                Tm[:3, 3] = (1 - t) * Tr[i, :3, 3] + t * Tr[i + 1, :3, 3]
-                sols = kinematics.ik_tcp(robot, Tm, tool_T)
-                sols = sols[np.isfinite(sols).all(axis=1)]
-                d = np.abs(sols - prev)
-                d[:, 5] = np.minimum(d[:, 5], 2 * np.pi - d[:, 5])
-                nxt = sols[int(np.argmin(d.max(axis=1)))]
-                mids[i, k] = nxt
-            else:
-                nxt = opt.q[i + 1]
-            d = np.abs(nxt - prev)
-            d[5] = min(d[5], 2 * np.pi - d[5])
-            steps[i, k] = d
-            prev = nxt
+    mids = linear_move_joints(robot, Tr, tool_T, opt.q, np.asarray(rp.DURING))
+    chain = np.concatenate([opt.q[:-1, None], mids, opt.q[1:, None]], axis=1)
+    steps = np.abs(np.diff(chain, axis=1))
+    steps[..., 5] = np.minimum(steps[..., 5], 2 * np.pi - steps[..., 5])
     return steps, mids
 
 

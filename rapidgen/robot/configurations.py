@@ -112,23 +112,20 @@ def nearest_configurations(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray,
 MOVE_SAMPLES = 16
 
 
-def check_linear_moves(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: FloatArray,
-                       samples: int = MOVE_SAMPLES) -> None:
-    """Raise :class:`UserError` where a linear move between neighbouring targets takes an axis
-    out of its range or the TCP out of reach on the way.
-
-    ``T_tcp[N, 4, 4]`` (m) are the targets, ``q[N, 6]`` (rad) the joints the controller
-    reaches at them (:func:`nearest_configurations`). Each move is followed as MoveL runs it:
-    the TCP's position linear, its orientation by quaternion slerp, at ``samples - 1`` points
-    inside it, each taking the IK solution nearest the point before (axes 1, 2, 3 and 5 as they
-    come, axes 4 and 6 the in-range value nearest). A target pose within the ranges does not
-    make the move between two of them so: the controller stops there (50050 "position outside
-    reach") and the paint line with it.
-    """
+def linear_move_joints(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: FloatArray,
+                       u: FloatArray) -> FloatArray:
+    """Joints (rad) [N - 1, len(u), 6] at fractions ``u`` (increasing, in (0, 1)) of every
+    linear move between neighbouring targets ``T_tcp[N, 4, 4]`` (m) with tool ``tool_T``,
+    followed as MoveL runs it from the joints ``q[N, 6]`` (rad) reached at the targets: the
+    TCP's position linear, its orientation by quaternion slerp, each point taking the IK
+    solution nearest the point before (largest axis difference; axes 1, 2, 3 and 5 as they
+    come, in range or not, axes 4 and 6 the in-range value nearest). NaN rows where the TCP is
+    out of reach (the next point continues from the last one reached)."""
     n = T_tcp.shape[0]
+    u = np.asarray(u, dtype=float)
+    out = np.full((max(n - 1, 0), u.size, 6), np.nan)
     if n < 2:
-        return
-    u = np.arange(1, samples) / samples
+        return out
     quat = quaternion_from_matrix(T_tcp[:, :3, :3])
     Q = quaternion_slerp(quat[:-1, None, :], quat[1:, None, :], u[None, :])
     T = np.zeros((n - 1, u.size, 4, 4))
@@ -139,31 +136,55 @@ def check_linear_moves(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: F
     sols = ik_tcp(robot, T, tool_T, within_limits=False)          # [n - 1, m, K, 6]
     prev = np.asarray(q[:-1], dtype=float)
     rows = np.arange(n - 1)
-    lo, hi = np.asarray(robot.q_min), np.asarray(robot.q_max)
     for k in range(u.size):
         with np.errstate(invalid="ignore"):
             d = np.max(np.abs(sols[:, k] - prev[:, None, :]), axis=-1)   # [n - 1, K]
         d = np.where(np.isnan(d), np.inf, d)
-        j = np.argmin(d, axis=1)
-        cur = sols[rows, k, j]
-        lost = ~np.isfinite(d[rows, j]) & np.all(np.isfinite(prev), axis=1)
-        out = np.isfinite(cur) & ((cur < lo - 1e-9) | (cur > hi + 1e-9))
-        bad = lost | out.any(axis=1)
-        if np.any(bad):
-            i = int(np.argmax(bad))
-            where = f"{u[k]:.0%} of the way"
-            if lost[i]:
-                what = f"the TCP would leave the {robot.name}'s reach {where}"
-            else:
-                a = int(np.argmax(out[i]))
-                v = float(np.degrees(cur[i, a]))
-                end = float(np.degrees(hi[a] if cur[i, a] > hi[a] else lo[a]))
-                what = (f"axis {a + 1} would be at {v:.2f} deg, {abs(v - end):.2f} deg beyond "
-                        f"its range {np.degrees(lo[a]):g}..{np.degrees(hi[a]):g} deg, {where}")
-            raise UserError(
-                f"path target {i + 1} -> {i + 2}: the linear move between them (MoveL) passes "
-                f"outside the arm's range although both targets are inside: {what}; the "
-                "controller would stop there (50050 position outside reach). The rotation "
-                "turns too far between these two targets: fit with a larger axis margin "
-                "(rapidgen fit --margin DEG) or add targets between them")
+        cur = sols[rows, k, np.argmin(d, axis=1)]
+        out[:, k] = cur
         prev = np.where(np.isfinite(cur), cur, prev)
+    return out
+
+
+def check_linear_moves(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: FloatArray,
+                       samples: int = MOVE_SAMPLES) -> None:
+    """Raise :class:`UserError` where a linear move between neighbouring targets takes an axis
+    out of its range or the TCP out of reach on the way.
+
+    ``T_tcp[N, 4, 4]`` (m) are the targets, ``q[N, 6]`` (rad) the joints the controller
+    reaches at them (:func:`nearest_configurations`). Each move is followed as MoveL runs it
+    (:func:`linear_move_joints`) at ``samples - 1`` points inside it. A target pose within the
+    ranges does not make the move between two of them so: the controller stops there (50050
+    "position outside reach") and the paint line with it.
+    """
+    n = T_tcp.shape[0]
+    if n < 2:
+        return
+    u = np.arange(1, samples) / samples
+    qm = linear_move_joints(robot, T_tcp, tool_T, q, u)              # [n - 1, m, 6]
+    lo, hi = np.asarray(robot.q_min), np.asarray(robot.q_max)
+    # Out of reach only counts from a target that was itself reached.
+    lost = ~np.isfinite(qm).all(axis=-1) & np.all(np.isfinite(q[:-1]), axis=1)[:, None]
+    with np.errstate(invalid="ignore"):
+        out = (qm < lo - 1e-9) | (qm > hi + 1e-9)                    # [n - 1, m, 6]
+    bad = lost | out.any(axis=-1)
+    if not np.any(bad):
+        return
+    # The first point along the moves (the earliest fraction, then the earliest move).
+    k = int(np.argmax(bad.any(axis=0)))
+    i = int(np.argmax(bad[:, k]))
+    where = f"{u[k]:.0%} of the way"
+    if lost[i, k]:
+        what = f"the TCP would leave the {robot.name}'s reach {where}"
+    else:
+        a = int(np.argmax(out[i, k]))
+        v = float(np.degrees(qm[i, k, a]))
+        end = float(np.degrees(hi[a] if qm[i, k, a] > hi[a] else lo[a]))
+        what = (f"axis {a + 1} would be at {v:.2f} deg, {abs(v - end):.2f} deg beyond "
+                f"its range {np.degrees(lo[a]):g}..{np.degrees(hi[a]):g} deg, {where}")
+    raise UserError(
+        f"path target {i + 1} -> {i + 2}: the linear move between them (MoveL) passes "
+        f"outside the arm's range although both targets are inside: {what}; the "
+        "controller would stop there (50050 position outside reach). The rotation "
+        "turns too far between these two targets: fit with a larger axis margin "
+        "(rapidgen fit --margin DEG) or add targets between them")
