@@ -215,15 +215,9 @@ def _reference_at_targets(task: Task, s_path: FloatArray, ref: reference.PathRef
 
 def _moves_in_range(task: Task, s_path: FloatArray, tgt: TargetReference) -> bool:
     """True when the moves between the targets s_path[N, 5] held at the reference's rotations
-    (``tgt``; position and rotation interpolated linearly, as a linear move runs, at
-    ``VERIFY_DENSIFY`` points per move) keep every axis within its range."""
-    if s_path.shape[0] < 2:
-        return True
-    u = (np.arange(1, VERIFY_DENSIFY) / VERIFY_DENSIFY)[None, :, None]
-    s = s_path[:-1, None, :] * (1 - u) + s_path[1:, None, :] * u
-    phi = tgt.phi[:-1, None] * (1 - u[..., 0]) + tgt.phi[1:, None] * u[..., 0]
-    q = task.ik(s, phi, tgt.cfx)
-    return bool(np.all(within_limits(task.robot, q, 0.0)))
+    (``tgt``; position and rotation interpolated linearly, as a linear move runs, at the
+    quarters of each move, :func:`reference._moves_out`) keep every axis within its range."""
+    return reference._moves_out(task, s_path, tgt.phi, tgt.cfx, 0.0).size == 0
 def _fast_words(ref: reference.PathReference) -> str:
     """The report's words on the reference's motion rule (:func:`reference.motion_allowance`)."""
     if ref.fast_steps is None:
