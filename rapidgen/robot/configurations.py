@@ -110,6 +110,8 @@ def nearest_configurations(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray,
 
 #: Points checked inside every linear move by :func:`check_linear_moves` (fractions k / 16).
 MOVE_SAMPLES = 16
+#: Moves followed at once by :func:`linear_move_joints` (bounds its memory).
+MOVE_BLOCK = 512
 
 
 def linear_move_joints(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: FloatArray,
@@ -124,8 +126,19 @@ def linear_move_joints(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: F
     n = T_tcp.shape[0]
     u = np.asarray(u, dtype=float)
     out = np.full((max(n - 1, 0), u.size, 6), np.nan)
-    if n < 2:
-        return out
+    # Moves in blocks: all IK solutions of every point at once would take 48 x 6 floats per
+    # point (about 350 MB for a 10,000-target path at 15 points per move).
+    for lo in range(0, n - 1, MOVE_BLOCK):
+        hi = min(lo + MOVE_BLOCK, n - 1)
+        out[lo:hi] = _move_block(robot, T_tcp[lo:hi + 1], tool_T, q[lo:hi + 1], u)
+    return out
+
+
+
+def _move_block(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: FloatArray,
+                u: FloatArray) -> FloatArray:
+    n = T_tcp.shape[0]
+    out = np.full((n - 1, u.size, 6), np.nan)
     quat = quaternion_from_matrix(T_tcp[:, :3, :3])
     Q = quaternion_slerp(quat[:-1, None, :], quat[1:, None, :], u[None, :])
     T = np.zeros((n - 1, u.size, 4, 4))
