@@ -57,7 +57,7 @@ def test_a_chord_that_folds_the_elbow_past_its_range_is_refused(swing: float) ->
         check_linear_moves(ROBOT, T, TOOL, q)
     msg = err.value.message
     assert msg.startswith("path target 1 -> 2:") and "axis 3 would be at" in msg
-    assert "--margin" in msg
+    assert "so no program is written" in msg
     stop = _controller_stops(T, q)
     assert stop is not None and "50050" in stop and "axis 3" in stop
 

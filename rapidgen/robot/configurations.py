@@ -198,6 +198,7 @@ def check_linear_moves(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: F
     raise UserError(
         f"path target {i + 1} -> {i + 2}: the linear move between them (MoveL) passes "
         f"outside the arm's range although both targets are inside: {what}; the "
-        "controller would stop there (50050 position outside reach). The rotation "
-        "turns too far between these two targets: fit with a larger axis margin "
-        "(rapidgen fit --margin DEG) or add targets between them")
+        "controller would stop there (50050 position outside reach), so no program is "
+        "written. The rotations that keep both targets in range turn too far between them "
+        "for a straight move; fit's warnings say where its reference exceeds the axis "
+        "speeds, and the path has to change there (its spray axis or its targets)")
