@@ -172,9 +172,13 @@
       line: {color: '#000', width: 1, dash: 'dot'}}];
   }
   function layout2d(title, ytitle) {
-    return {title: {text: title, font: {size: 14}}, margin: {l: 60, r: 10, t: 36, b: 40},
+    // Left-aligned below the tool icons' row: centred, a long title ran under the icons
+    // (Plotly puts them at the top right of the plot).
+    return {title: {text: title, font: {size: 14}, x: 0, xref: 'paper', xanchor: 'left',
+      y: 1, yref: 'paper', yanchor: 'bottom', pad: {b: 6}},
+      margin: {l: 60, r: 10, t: 60, b: 40},
       xaxis: {title: {text: 't (s)'}}, yaxis: {title: {text: ytitle}}, shapes: cursor(),
-      legend: {orientation: 'h', y: -0.25}, hovermode: 'x'};
+      legend: {orientation: 'h', y: -0.32, yanchor: 'top'}, hovermode: 'x'};
   }
   function axesTraces() {
     var r = run();
