@@ -177,8 +177,12 @@ _MAX_RESAMPLE = 6
 # float32 coordinates and speeds (RAPID num) put a segment planned for exactly n periods a
 # hair above n; the TCP is then at most 0.1 % of one period's travel faster than programmed.
 _STEP_TOL = 1e-3
-# Quadrant boundary tolerance of a confdata match (rad): far below any programmable precision.
-_QUADRANT_TOL = 1e-7
+# Quadrant boundary tolerance of a confdata match (rad). A robtarget's float32 literals move
+# its IK solution by up to 2.5e-6 rad (measured on 200 seeded poses, more near a wrist
+# singularity): at 1e-7, a target taught with axis 4 jogged to exactly 0 deg stopped with
+# "configuration mismatch" on 1 in 6 poses. 1e-4 rad (0.006 deg) is still far below a
+# quadrant (90 deg) and below what the arm's own positioning resolves.
+_QUADRANT_TOL = 1e-4
 
 
 class CornerError(ControllerError):
