@@ -316,8 +316,8 @@ CAP_PENALTY = 200.0
 #: steps they bound (the first stage's band is the cap's, or narrower).
 STAGE2_FACTORS = (1.0, 2.0, 4.0, 8.0)
 #: Where a relaxed route's move between neighbours leaves the margin, the edges of that step
-#: whose moves do are taken out and the route computed again, at most this many times.
-MOVE_ROUNDS = 6
+#: whose moves do are taken out and the route computed again, until no move leaves it or no
+#: route is left (at most one round per step of the path).
 #: Fractions of a move between neighbours where that is checked (as the brute-force optimum
 #: checks its moves).
 MOVE_CHECK = (0.25, 0.5, 0.75)
@@ -778,7 +778,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # controller moves linearly between them: where the winner's move leaves the margin (seeded
     # panel 46 at 4x: axis 3 0.5 deg beyond its range end half way between two targets 32 deg
     # of phi apart, ERR_ROBLIMIT), every edge of that step whose move does is not allowed and
-    # the route is computed again (at most MOVE_ROUNDS times).
+    # the route is computed again (until none does, or no route is left).
     stage, widen = 1, 1
     relax: float | None = None
     if not np.any(np.isfinite(res.total)):
@@ -786,7 +786,11 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         for factor in STAGE2_FACTORS:
             bans: dict[int, NDArray[np.bool_]] = {}
             offs = ladder.band(band_for(None, factor))
-            for _ in range(MOVE_ROUNDS):
+            # Each round bans the edges of at least one step not banned before, so the loop
+            # ends within n - 1 rounds: a route whose moves keep the margin, or none at this
+            # factor (panel 5021 at 4x: six rounds moved the same excursion along the path
+            # by one step each and the route kept was refused by generate).
+            for _ in range(max(n - 1, 1)):
                 res, relax = run_live(0, factor, bans), factor
                 if not np.any(np.isfinite(res.total)):
                     break
