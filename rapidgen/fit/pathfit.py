@@ -218,6 +218,78 @@ def _moves_in_range(task: Task, s_path: FloatArray, tgt: TargetReference) -> boo
     (``tgt``; position and rotation interpolated linearly, as a linear move runs, at the
     quarters of each move, :func:`reference._moves_out`) keep every axis within its range."""
     return reference._moves_out(task, s_path, tgt.phi, tgt.cfx, 0.0).size == 0
+def program_moves_out(task: Task, s_path: FloatArray, phi: FloatArray, cfx: int
+                      ) -> tuple[int, str] | None:
+    """The first move of the program holding phi[N] (rad) at the targets s_path[N, 5] (m, rad)
+    on branch ``cfx`` that ``generate`` refuses (a target the controller's configurations
+    do not reach on that branch, or a linear move that leaves an axis range on the way,
+    :func:`rapidgen.robot.configurations.check_linear_moves`): (move index i, target i ->
+    i + 1, 0-based; words), or None when the controller model runs every move in range."""
+    from rapidgen.robot.configurations import first_move_out, nearest_configurations
+
+    T = task.pose(s_path, phi)
+    try:
+        q = nearest_configurations(task.robot, T, task.tool_T, cfx, "refuse").q
+    except UserError as exc:
+        return -1, exc.message
+    return first_move_out(task.robot, T, task.tool_T, q)
+
+
+#: Step (deg) of the axis margins tried when no route's moves keep the asked one.
+MARGIN_STEP_DEG = 0.1
+
+
+def _no_route_error(task: Task, path: TaskPath, s_path: FloatArray, phi_own: FloatArray,
+                    speed: float, branches: tuple[int, ...] | None, margin: float,
+                    scale_given: bool, bad: tuple[int, str]) -> UserError:
+    """The refusal of a path on which the reference's route (the program fit would deliver,
+    and ``generate --baked``) has a linear move ``bad`` (:func:`program_moves_out`) leaving
+    the axis ranges, with the largest margin (tenths of a degree below ``margin``, rad) whose
+    route keeps every move in range and how to ask for it. Each margin tried computes the
+    reference again, with the limit factor's scale of that margin unless the user gave one
+    (``scale_given``): exactly what ``fit --margin`` does. Found by bisection (a smaller
+    margin only adds rotations to choose from)."""
+    import dataclasses
+
+    i, words = bad
+    asked = math.degrees(margin)
+
+    def works(k: int) -> bool:
+        m = math.radians(k * MARGIN_STEP_DEG)
+        t = task if scale_given else dataclasses.replace(task, limit_margin=limit_scale(m))
+        try:
+            pr = reference_and_baselines(t, path, s_path, phi_own, speed, branches, m)
+        except UserError:
+            return False
+        return program_moves_out(t, s_path, pr.targets.phi, pr.targets.cfx) is None
+
+    lo_k, hi_k = 0, math.ceil(asked / MARGIN_STEP_DEG - 1e-9) - 1
+    found: int | None = None
+    while lo_k <= hi_k:
+        mid = (lo_k + hi_k) // 2
+        if works(mid):
+            found, lo_k = mid, mid + 1
+        else:
+            hi_k = mid - 1
+    if i < 0:
+        head = words
+    else:
+        head = (f"path target {i + 1} -> {i + 2}: no route was found whose linear moves "
+                f"(MoveL, as the controller runs them) all stay inside the axis ranges with "
+                f"every target {asked:g} deg inside: on the best route found, the move between "
+                f"these two targets leaves the range ({words}); the rotations that keep the "
+                f"targets inside around there are not linked by a move that stays inside")
+    if found is None:
+        return UserError(f"{head}. No axis margin gives such a route (tried down to 0 deg): "
+                         "the controller would stop on that move (50050 position outside "
+                         "reach), so the path has to change there (its spray axis or its "
+                         "targets); no model is written", None)
+    deg = found * MARGIN_STEP_DEG
+    return UserError(f"{head}. The largest axis margin whose route keeps every move inside "
+                     f"is {deg:g} deg (asked: {asked:g} deg): fit with --margin {deg:g} to "
+                     "paint it that close to the range ends; no model is written", None)
+
+
 def _fast_words(ref: reference.PathReference) -> str:
     """The report's words on the reference's motion rule (:func:`reference.motion_allowance`)."""
     if ref.fast_steps is None:
@@ -386,6 +458,7 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     timings: dict[str, float] = {}
     if not (math.isfinite(margin) and margin >= 0):
         raise UserError(f"axis margin {math.degrees(margin):g} deg must be 0 or more")
+    limit_given = limit_margin is not None
     if limit_margin is None:
         limit_margin = limit_scale(margin)
     t0 = time.perf_counter()
@@ -418,6 +491,15 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
         raise UserError(exc.message, SourcePos(file=source) if source else None) from None
     tau, s_dense, dt, ref = pr.tau, pr.s_dense, pr.dt, pr.reference
     bl, bl_dense = pr.baselines, pr.baselines_dense
+    # The program with the reference at every target (generate --baked, and what the online
+    # program falls back to) must run on the controller: every target reached on the branch
+    # and every linear move between them in range, the check generate refuses a program by.
+    # Where the reference's moves fail it, fit refuses here, not generate later.
+    bad = program_moves_out(task, s_path, pr.targets.phi, pr.targets.cfx)
+    if bad is not None:
+        refusal = _no_route_error(task, path, s_path, phi_own, speed, branches, margin,
+                                  limit_given, bad)
+        raise UserError(refusal.message, SourcePos(file=source) if source else None)
     timings.update(pr.timings)
 
     # Hit-and-run around the reference where it sits on a maximum of W.
@@ -505,6 +587,12 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     from rapidgen.fit.segments import choose_program
 
     choice = choose_program(model, task, s_path, ref.cfx, pr.targets.phi, bl, margin)
+    bad = program_moves_out(task, s_path, choice.phi, choice.cfx)
+    if bad is not None:
+        # choose_program bakes the reference at both ends of every move that leaves the
+        # range, and the reference's moves passed above: only a target the controller's
+        # configurations do not reach on the branch gets here.
+        raise UserError(bad[1], SourcePos(file=source) if source else None)
     ok_t = within_limits(robot, choice.q, margin)
     ver_t = Verification(phi_fit=choice.phi, U_fit=np.where(ok_t, choice.U, 0.0),
                          q_fit=choice.q, feasible=ok_t, segment=choice.seg)

@@ -383,12 +383,39 @@ def choose_program(model: Model, task: Task, s: FloatArray, cfx: int, phi_ref: F
     cost = np.where(ok, dist ** 2, np.inf)
     cost[K] = BAKED_COST
     pick = _choose_route(cost, q_opt, rules, s, corner_limits(task, s, rules.q_ref))
-    seg = np.where(pick == K, BAKED, pick).astype(np.int64)
     rows = np.arange(n)
+    pick = _moves_baked(task, s, cfx, phi_opt, pick, K)
+    seg = np.where(pick == K, BAKED, pick).astype(np.int64)
     q_pick = q_opt[pick, rows]
     return ProgramChoice(seg=seg, phi=phi_opt[pick, rows], q=q_pick,
                          U=task.manipulability(q_pick), cfx=int(cfx), baked_why=why,
                          qdot_cap=rules.cap)
+
+
+def _moves_baked(task: Task, s: FloatArray, cfx: int, phi_opt: FloatArray,
+                 pick: NDArray[np.int64], baked: int) -> NDArray[np.int64]:
+    """``pick[N]`` (options of ``phi_opt[G, N]``, rad; ``baked`` the reference's) with the
+    reference baked in at both ends of every linear move that leaves the axis ranges on the way
+    as the controller runs it (:func:`rapidgen.robot.configurations.moves_leaving_range`), until
+    none does: the check ``generate`` refuses a program by. With the reference everywhere the
+    moves are the reference's own, which ``rapidgen fit`` has checked."""
+    from rapidgen.robot.configurations import moves_leaving_range, nearest_configurations
+
+    pick = np.asarray(pick, dtype=np.int64).copy()
+    rows = np.arange(s.shape[0])
+    for _ in range(s.shape[0]):
+        T = task.pose(s, phi_opt[pick, rows])
+        try:
+            q = nearest_configurations(task.robot, T, task.tool_T, cfx, "refuse").q
+        except UserError:
+            return pick   # generate names that target; fit refuses the path
+        bad = np.flatnonzero(moves_leaving_range(task.robot, T, task.tool_T, q))
+        bad = bad[(pick[bad] != baked) | (pick[bad + 1] != baked)]
+        if bad.size == 0:
+            return pick
+        pick[bad] = baked
+        pick[bad + 1] = baked
+    return pick
 
 
 #: The TCP speed (m/s) at which a program's corners are held to the controller's

@@ -159,6 +159,64 @@ def _move_block(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: FloatArr
     return out
 
 
+def _move_points(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: FloatArray,
+                 samples: int) -> tuple[FloatArray, FloatArray, NDArray[np.bool_],
+                                        NDArray[np.bool_]]:
+    """(u[m], joints [N - 1, m, 6] rad at fractions u of every move, lost [N - 1, m]: the TCP
+    out of reach there, out [N - 1, m, 6]: an axis out of its range there)."""
+    u = np.arange(1, samples) / samples
+    qm = linear_move_joints(robot, T_tcp, tool_T, q, u)              # [n - 1, m, 6]
+    lo, hi = np.asarray(robot.q_min), np.asarray(robot.q_max)
+    # Out of reach only counts from a target that was itself reached.
+    lost = ~np.isfinite(qm).all(axis=-1) & np.all(np.isfinite(q[:-1]), axis=1)[:, None]
+    with np.errstate(invalid="ignore"):
+        out = (qm < lo - 1e-9) | (qm > hi + 1e-9)                    # [n - 1, m, 6]
+    return u, qm, lost, out
+
+
+def moves_leaving_range(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: FloatArray,
+                        samples: int = MOVE_SAMPLES) -> NDArray[np.bool_]:
+    """[N - 1]: True where the linear move from target i to i + 1 (``T_tcp[N, 4, 4]`` m,
+    reached with joints ``q[N, 6]`` rad) takes an axis out of its range or the TCP out of
+    reach on the way, followed as :func:`check_linear_moves` follows it."""
+    if T_tcp.shape[0] < 2:
+        return np.zeros(0, dtype=bool)
+    _, _, lost, out = _move_points(robot, T_tcp, tool_T, q, samples)
+    return np.asarray((lost | out.any(axis=-1)).any(axis=1), dtype=bool)
+
+
+def first_move_out(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: FloatArray,
+                   samples: int = MOVE_SAMPLES) -> tuple[int, str] | None:
+    """The first linear move (index i: target i -> i + 1, 0-based) that takes an axis out of
+    its range or the TCP out of reach on the way (:func:`check_linear_moves`), and what
+    happens there in words; None when every move stays in range."""
+    n = T_tcp.shape[0]
+    if n < 2:
+        return None
+    u, qm, lost, out = _move_points(robot, T_tcp, tool_T, q, samples)
+    lo, hi = np.asarray(robot.q_min), np.asarray(robot.q_max)
+    bad = lost | out.any(axis=-1)
+    if not np.any(bad):
+        return None
+    # The first point along the moves (the earliest fraction, then the earliest move).
+    k = int(np.argmax(bad.any(axis=0)))
+    i = int(np.argmax(bad[:, k]))
+    where = f"{u[k]:.0%} of the way"
+    if lost[i, k]:
+        return i, f"the TCP would leave the {robot.name}'s reach {where}"
+    a = int(np.argmax(out[i, k]))
+    v = float(np.degrees(qm[i, k, a]))
+    end = float(np.degrees(hi[a] if qm[i, k, a] > hi[a] else lo[a]))
+    # The deepest point of that move beyond that end: what the controller would meet.
+    beyond = np.where(np.isfinite(qm[i, :, a]), np.degrees(
+        qm[i, :, a] - hi[a] if v > end else lo[a] - qm[i, :, a]), -np.inf)
+    j = int(np.argmax(beyond))
+    return i, (f"axis {a + 1} would be at {v:.2f} deg, {abs(v - end):.2f} deg beyond "
+               f"its range {np.degrees(lo[a]):g}..{np.degrees(hi[a]):g} deg, {where}"
+               + (f" (up to {float(beyond[j]):.2f} deg beyond, {u[j]:.0%} of the way)"
+                  if j != k else ""))
+
+
 def check_linear_moves(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: FloatArray,
                        samples: int = MOVE_SAMPLES) -> None:
     """Raise :class:`UserError` where a linear move between neighbouring targets takes an axis
@@ -168,37 +226,19 @@ def check_linear_moves(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: F
     reaches at them (:func:`nearest_configurations`). Each move is followed as MoveL runs it
     (:func:`linear_move_joints`) at ``samples - 1`` points inside it. A target pose within the
     ranges does not make the move between two of them so: the controller stops there (50050
-    "position outside reach") and the paint line with it.
+    "position outside reach") and the paint line with it. ``rapidgen fit`` runs the same
+    check on the program it fits for (and refuses the path when no route passes it), so a
+    model it delivers passes here.
     """
-    n = T_tcp.shape[0]
-    if n < 2:
+    got = first_move_out(robot, T_tcp, tool_T, q, samples)
+    if got is None:
         return
-    u = np.arange(1, samples) / samples
-    qm = linear_move_joints(robot, T_tcp, tool_T, q, u)              # [n - 1, m, 6]
-    lo, hi = np.asarray(robot.q_min), np.asarray(robot.q_max)
-    # Out of reach only counts from a target that was itself reached.
-    lost = ~np.isfinite(qm).all(axis=-1) & np.all(np.isfinite(q[:-1]), axis=1)[:, None]
-    with np.errstate(invalid="ignore"):
-        out = (qm < lo - 1e-9) | (qm > hi + 1e-9)                    # [n - 1, m, 6]
-    bad = lost | out.any(axis=-1)
-    if not np.any(bad):
-        return
-    # The first point along the moves (the earliest fraction, then the earliest move).
-    k = int(np.argmax(bad.any(axis=0)))
-    i = int(np.argmax(bad[:, k]))
-    where = f"{u[k]:.0%} of the way"
-    if lost[i, k]:
-        what = f"the TCP would leave the {robot.name}'s reach {where}"
-    else:
-        a = int(np.argmax(out[i, k]))
-        v = float(np.degrees(qm[i, k, a]))
-        end = float(np.degrees(hi[a] if qm[i, k, a] > hi[a] else lo[a]))
-        what = (f"axis {a + 1} would be at {v:.2f} deg, {abs(v - end):.2f} deg beyond "
-                f"its range {np.degrees(lo[a]):g}..{np.degrees(hi[a]):g} deg, {where}")
+    i, what = got
     raise UserError(
         f"path target {i + 1} -> {i + 2}: the linear move between them (MoveL) passes "
         f"outside the arm's range although both targets are inside: {what}; the "
         "controller would stop there (50050 position outside reach), so no program is "
-        "written. The rotations that keep both targets in range turn too far between them "
-        "for a straight move; fit's warnings say where its reference exceeds the axis "
-        "speeds, and the path has to change there (its spray axis or its targets)")
+        "written. `rapidgen fit` checks every move of the program it fits for (online with "
+        "the reference where p(s) does not serve, or --baked) on its own path and refuses "
+        "a path where no route keeps them in range: fit the model on this path, or "
+        "generate without --online-only / --bake fit")
