@@ -248,7 +248,7 @@ def _no_route_error(task: Task, path: TaskPath, s_path: FloatArray, phi_own: Flo
     route keeps every move in range and how to ask for it. Each margin tried computes the
     reference again, with the limit factor's scale of that margin unless the user gave one
     (``scale_given``): exactly what ``fit --margin`` does. Found by bisection (a smaller
-    margin only adds rotations to choose from)."""
+    margin only adds rotations to choose from), after margin 0 alone."""
     import dataclasses
 
     i, words = bad
@@ -263,8 +263,9 @@ def _no_route_error(task: Task, path: TaskPath, s_path: FloatArray, phi_own: Flo
             return False
         return program_moves_out(t, s_path, pr.targets.phi, pr.targets.cfx) is None
 
-    lo_k, hi_k = 0, math.ceil(asked / MARGIN_STEP_DEG - 1e-9) - 1
-    found: int | None = None
+    # Margin 0 first: where it has no route, no margin has (the common case, one reference).
+    found: int | None = 0 if works(0) else None
+    lo_k, hi_k = 1, (math.ceil(asked / MARGIN_STEP_DEG - 1e-9) - 1 if found == 0 else 0)
     while lo_k <= hi_k:
         mid = (lo_k + hi_k) // 2
         if works(mid):

@@ -112,6 +112,8 @@ def nearest_configurations(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray,
 MOVE_SAMPLES = 16
 #: Moves followed at once by :func:`linear_move_joints` (bounds its memory).
 MOVE_BLOCK = 512
+#: The axes (0-based) :func:`linear_move_joints` follows continuously by whole turns: 4 and 6.
+WRIST_TURNS = [3, 5]
 
 
 def linear_move_joints(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: FloatArray,
@@ -121,8 +123,9 @@ def linear_move_joints(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: F
     followed as MoveL runs it from the joints ``q[N, 6]`` (rad) reached at the targets: the
     TCP's position linear, its orientation by quaternion slerp, each point taking the IK
     solution nearest the point before (largest axis difference; axes 1, 2, 3 and 5 as they
-    come, in range or not, axes 4 and 6 the in-range value nearest). NaN rows where the TCP is
-    out of reach (the next point continues from the last one reached)."""
+    come, in range or not, axes 4 and 6 turned on continuously from the point before, past
+    +-180 deg and past their range ends as the controller turns them). NaN rows where the TCP
+    is out of reach (the next point continues from the last one reached)."""
     n = T_tcp.shape[0]
     u = np.asarray(u, dtype=float)
     out = np.full((max(n - 1, 0), u.size, 6), np.nan)
@@ -151,9 +154,18 @@ def _move_block(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: FloatArr
     rows = np.arange(n - 1)
     for k in range(u.size):
         with np.errstate(invalid="ignore"):
-            d = np.max(np.abs(sols[:, k] - prev[:, None, :]), axis=-1)   # [n - 1, K]
+            diff = sols[:, k] - prev[:, None, :]                           # [n - 1, K, 6]
+            # Axes 4 and 6 turn on from where they are, through +-180 deg and past their
+            # range ends too (the IK offers only in-range values of them): the controller
+            # stopped panel 5021's program with axis 4 at -222 deg, a move this follower had
+            # passed by jumping to the in-range value a turn away.
+            diff[..., WRIST_TURNS] = np.remainder(diff[..., WRIST_TURNS] + np.pi,
+                                                  2 * np.pi) - np.pi
+            d = np.max(np.abs(diff), axis=-1)                               # [n - 1, K]
         d = np.where(np.isnan(d), np.inf, d)
-        cur = sols[rows, k, np.argmin(d, axis=1)]
+        j = np.argmin(d, axis=1)
+        cur = sols[rows, k, j].copy()
+        cur[:, WRIST_TURNS] = prev[:, WRIST_TURNS] + diff[rows, j][:, WRIST_TURNS]
         out[:, k] = cur
         prev = np.where(np.isfinite(cur), cur, prev)
     return out
