@@ -235,6 +235,38 @@ def program_moves_out(task: Task, s_path: FloatArray, phi: FloatArray, cfx: int
     return first_move_out(task.robot, T, task.tool_T, q)
 
 
+def _move_checked(task: Task, path: TaskPath, s_path: FloatArray, pr: PathReferenceRun,
+                  speed: float, branches: tuple[int, ...] | None, margin: float
+                  ) -> PathReferenceRun | None:
+    """``pr`` with its reference replaced by the route of :func:`rapidgen.fit.moveroute.
+    move_route` over the targets (every linear move followed as the controller runs it, the
+    smallest factor of the axis speeds with which such a route exists), for a path on which
+    the reference's own route has a move leaving the ranges; None when no such route exists,
+    or when the program holding it would still be refused (:func:`program_moves_out`)."""
+    import dataclasses
+
+    from rapidgen.fit import moveroute
+
+    n = s_path.shape[0]
+    idx = np.arange(n, dtype=float)
+    dt_t = dense_times(path, s_path, idx, speed)
+    got = moveroute.move_route(task, s_path, dt_t, margin, branches or tuple(range(8)))
+    if got is None or program_moves_out(task, s_path, got.phi, got.cfx) is not None:
+        return None
+    old = pr.reference
+    phi = np.interp(pr.tau, idx, got.phi)
+    W, U, q = task.criterion_at(pr.s_dense, phi, got.cfx)
+    qd = np.asarray(task.robot.qd_max, dtype=float)
+    limited = got.factor == 1.0
+    note = ("" if limited else reference._speed_words(
+        reference._axes_over(q, qd[None, :] * pr.dt[:, None]), got.factor))
+    ref = dataclasses.replace(old, cfx=got.cfx, phi=phi, grid_phi=phi, W=W, U=U, q=q,
+                              speed_limited=limited, speed_note=note, fast_steps=None,
+                              speed_factor=None if limited else got.factor)
+    return dataclasses.replace(pr, reference=ref,
+                               targets=_reference_at_targets(task, s_path, ref, pr.tau, margin))
+
+
 #: Step (deg) of the axis margins tried when no route's moves keep the asked one.
 MARGIN_STEP_DEG = 0.1
 
@@ -261,7 +293,8 @@ def _no_route_error(task: Task, path: TaskPath, s_path: FloatArray, phi_own: Flo
             pr = reference_and_baselines(t, path, s_path, phi_own, speed, branches, m)
         except UserError:
             return False
-        return program_moves_out(t, s_path, pr.targets.phi, pr.targets.cfx) is None
+        return (program_moves_out(t, s_path, pr.targets.phi, pr.targets.cfx) is None
+                or _move_checked(t, path, s_path, pr, speed, branches, m) is not None)
 
     # Margin 0 first: where it has no route, no margin has (the common case, one reference).
     found: int | None = 0 if works(0) else None
@@ -490,17 +523,29 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
         pr = reference_and_baselines(task, path, s_path, phi_own, speed, branches, margin)
     except UserError as exc:
         raise UserError(exc.message, SourcePos(file=source) if source else None) from None
-    tau, s_dense, dt, ref = pr.tau, pr.s_dense, pr.dt, pr.reference
-    bl, bl_dense = pr.baselines, pr.baselines_dense
     # The program with the reference at every target (generate --baked, and what the online
     # program falls back to) must run on the controller: every target reached on the branch
     # and every linear move between them in range, the check generate refuses a program by.
-    # Where the reference's moves fail it, fit refuses here, not generate later.
+    # Where the reference's moves fail it, the route is computed again over the targets with
+    # the controller's moves (rapidgen.fit.moveroute), and where none exists fit refuses
+    # here, not generate later.
     bad = program_moves_out(task, s_path, pr.targets.phi, pr.targets.cfx)
+    route_note = ""
     if bad is not None:
-        refusal = _no_route_error(task, path, s_path, phi_own, speed, branches, margin,
-                                  limit_given, bad)
-        raise UserError(refusal.message, SourcePos(file=source) if source else None)
+        t_route = time.perf_counter()
+        checked = _move_checked(task, path, s_path, pr, speed, branches, margin)
+        if checked is None:
+            refusal = _no_route_error(task, path, s_path, phi_own, speed, branches, margin,
+                                      limit_given, bad)
+            raise UserError(refusal.message, SourcePos(file=source) if source else None)
+        pr = checked
+        pr.timings["reference_s"] += time.perf_counter() - t_route
+        route_note = (f"the reference's route had a linear move leaving the axis ranges "
+                      f"(path target {bad[0] + 1} -> {bad[0] + 2}: {bad[1]}); the route was "
+                      "computed again over the targets with every move followed as the "
+                      "controller runs it (rapidgen.fit.moveroute, 4-deg grid, not smoothed)")
+    tau, s_dense, dt, ref = pr.tau, pr.s_dense, pr.dt, pr.reference
+    bl, bl_dense = pr.baselines, pr.baselines_dense
     timings.update(pr.timings)
 
     # Hit-and-run around the reference where it sits on a maximum of W.
@@ -514,7 +559,7 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     ss: sampling.SampleSet | None = None
     samp_s = np.zeros((0, 5))
     samp_phi = np.zeros(0)
-    warnings: list[str] = []
+    warnings: list[str] = [route_note] if route_note else []
     # More samples than this per point of the densified path add nothing a fit of at most
     # 4 x 12 terms can use, and cost minutes and gigabytes (--samples 1000000 on 15 targets).
     cap = max(DEFAULT_SAMPLES, SAMPLES_PER_PATH_POINT * s_dense.shape[0])

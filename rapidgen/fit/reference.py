@@ -316,8 +316,8 @@ CAP_PENALTY = 200.0
 #: steps they bound (the first stage's band is the cap's, or narrower).
 STAGE2_FACTORS = (1.0, 2.0, 4.0, 8.0)
 #: Where a relaxed route's move between neighbours leaves the margin, the edges of that step
-#: whose moves do are taken out and the route computed again, until no move leaves it or no
-#: route is left (at most one round per step of the path).
+#: whose moves do are taken out and the route computed again, at most this many times.
+MOVE_ROUNDS = 6
 #: Fractions of a move between neighbours where that is checked (as the brute-force optimum
 #: checks its moves).
 MOVE_CHECK = (0.25, 0.5, 0.75)
@@ -778,7 +778,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # controller moves linearly between them: where the winner's move leaves the margin (seeded
     # panel 46 at 4x: axis 3 0.5 deg beyond its range end half way between two targets 32 deg
     # of phi apart, ERR_ROBLIMIT), every edge of that step whose move does is not allowed and
-    # the route is computed again (until none does, or no route is left).
+    # the route is computed again (at most MOVE_ROUNDS times).
     stage, widen = 1, 1
     relax: float | None = None
     if not np.any(np.isfinite(res.total)):
@@ -786,11 +786,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         for factor in STAGE2_FACTORS:
             bans: dict[int, NDArray[np.bool_]] = {}
             offs = ladder.band(band_for(None, factor))
-            # Each round bans the edges of at least one step not banned before, so the loop
-            # ends within n - 1 rounds: a route whose moves keep the margin, or none at this
-            # factor (panel 5021 at 4x: six rounds moved the same excursion along the path
-            # by one step each and the route kept was refused by generate).
-            for _ in range(max(n - 1, 1)):
+            for _ in range(MOVE_ROUNDS):
                 res, relax = run_live(0, factor, bans), factor
                 if not np.any(np.isfinite(res.total)):
                     break
@@ -809,7 +805,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     outcomes = _branch_outcomes(task, s, phis, margin, branches, res)
     b = int(np.argmin(res.total))
     if not math.isfinite(float(res.total[b])):
-        exc = _unpaintable(task, s, phis, margin, branches, res)
+        # (a probe's words are not shown: no need to look at every point's nodes)
+        exc = _unpaintable(task, s, phis, margin, branches, res, quick=_probe)
         if _probe:
             raise exc
         raise _with_largest_margin(exc, task, s, dt, n_grid, margin, qdot_cap, branches)
@@ -1271,7 +1268,7 @@ def _branch_outcomes(task: Task, s: FloatArray, phis: FloatArray, margin: float,
 
 
 def _unpaintable(task: Task, s: FloatArray, phis: FloatArray, margin: float,
-                 branches: tuple[int, ...], res: Any) -> Exception:
+                 branches: tuple[int, ...], res: Any, quick: bool = False) -> Exception:
     from rapidgen.errors import UserError
 
     b = int(np.argmax(res.blocked))  # the branch that got furthest
@@ -1279,17 +1276,24 @@ def _unpaintable(task: Task, s: FloatArray, phis: FloatArray, margin: float,
     cfx = int(branches[b])
     words, _ = _column_reason(task, s[blk], phis, margin, cfx)
     col = _node_joints(task, s[blk][None, :], phis)[0, cfx]
+    deg = math.degrees(margin)
+    head = (f"the path is not paintable: on no IK branch does one rotation about the spray "
+            f"axis per point reach every point with every axis {deg:g} deg inside its range")
     if np.any(np.isfinite(_node_cost(task, col, margin)[0])):
         # Rotations keeping the margin exist there: what stops the route is the way to them
         # (an axis cannot move more than a quarter turn between neighbours, nor through
         # its range end: axis 1's range is one turn).
-        words = (f"the rotations that keep every axis {math.degrees(margin):g} deg inside its "
+        words = (f"the rotations that keep every axis {deg:g} deg inside its "
                  "range there are not reached continuously from the points before (an axis "
                  "would have to pass its range end or turn more than a quarter turn between "
                  "neighbouring points)")
-    return UserError(f"the path is not paintable: on no IK branch does one rotation about the "
-                     f"spray axis per point reach every point within the axis ranges. The "
-                     f"branch that gets furthest (cfx={cfx}) stops at point {blk}: "
+        if not quick and paintable(task, s, margin, phis.size)[0]:
+            # Panel 3008: a rotation per point keeps the margin, but on the branch that has
+            # them everywhere axis 1 would pass its +-180 deg end between two points.
+            head = (f"the path is not paintable with every axis {deg:g} deg inside its range: "
+                    "every point has rotations about the spray axis that keep it, but no "
+                    "route links them")
+    return UserError(f"{head}. The branch that gets furthest (cfx={cfx}) stops at point {blk}: "
                      f"{words}", None)
 
 
