@@ -90,11 +90,44 @@ def test_fit_refuses_a_path_no_route_of_which_keeps_its_moves_in_range(
     err = capsys.readouterr().err
     assert code == 1 and not out.exists()
     assert err.count("error:") == 1 and "Traceback" not in err
-    assert err.startswith(f"{csv}: error: path target 11 -> 12: no route was found whose "
-                          "linear moves (MoveL")
+    assert err.startswith(f"{csv}: error: path target 11 -> 12: no route keeps every linear "
+                          "move (MoveL, as the controller runs it) inside the axis ranges")
+    assert "at any axis speed" in err and "finds no route either" in err
     assert "axis 3 would be at" in err and "beyond its range -230..50 deg" in err
     assert "No axis margin gives such a route (tried down to 0 deg)" in err
     assert "no model is written" in err
+
+
+def test_where_the_references_move_leaves_the_range_fit_finds_a_route_that_runs(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # Every second target of seeded panel 5021's targets 51-85: the reference's relaxed
+    # route has a MoveL that leaves an axis range; a route whose moves stay inside exists.
+    from rapidinterp.api import load_sources
+
+    from rapidgen.controller.model import RobotController
+
+    path = _piece(5021, 50, 85, 2)
+    csv = tmp_path / "piece.csv"
+    write_path_csv(path, csv)
+    model = tmp_path / "model.json"
+    assert main(["fit", "--path", str(csv), "-o", str(model), "--samples", "200"]) == 0
+    warned = capsys.readouterr().err
+    # The reference's own route had a move leaving the range, which fit saw...
+    assert "the reference's route had a linear move leaving the axis ranges" in warned
+    assert "the route was computed again over the targets with every move followed" in warned
+    # What it gave up: the axis speeds, and by how much.
+    assert "the reference keeps them within 2x their speeds" in warned
+    out = tmp_path / "prog"
+    assert main(["generate", str(model), "--path", str(csv), "--zone", "fine",
+                 "-o", str(out)]) == 0
+    mods = {f.name: f.read_text() for f in out.glob("*.mod")}
+    ctrl = RobotController(ROBOT)
+    prog = load_sources(mods, controller=ctrl, output=lambda _line: None)
+    assert prog.run("main").how == "end"
+    assert len(ctrl.motions) == len(path)
+    # Every move in range as the controller model ran it, at its own fine steps.
+    q = np.radians(ctrl.joint_log().joints)
+    assert np.all(kinematics.within_limits(ROBOT, q))
 
 
 def test_the_move_check_follows_axis_4_past_its_range_end_as_the_controller_does() -> None:

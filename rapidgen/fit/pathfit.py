@@ -276,12 +276,15 @@ def _no_route_error(task: Task, path: TaskPath, s_path: FloatArray, phi_own: Flo
                     scale_given: bool, bad: tuple[int, str]) -> UserError:
     """The refusal of a path on which the reference's route (the program fit would deliver,
     and ``generate --baked``) has a linear move ``bad`` (:func:`program_moves_out`) leaving
-    the axis ranges, with the largest margin (tenths of a degree below ``margin``, rad) whose
-    route keeps every move in range and how to ask for it. Each margin tried computes the
-    reference again, with the limit factor's scale of that margin unless the user gave one
-    (``scale_given``): exactly what ``fit --margin`` does. Found by bisection (a smaller
-    margin only adds rotations to choose from), after margin 0 alone."""
+    the axis ranges and :func:`_move_checked` finds no route either, with the largest margin
+    (tenths of a degree below ``margin``, rad) with which one of the two keeps every move in
+    range and how to ask for it. Each margin tried computes them again, with the limit
+    factor's scale of that margin unless the user gave one (``scale_given``): exactly what
+    ``fit --margin`` does. Found by bisection (a smaller margin only adds rotations to choose
+    from), after margin 0 alone."""
     import dataclasses
+
+    from rapidgen.fit import moveroute
 
     i, words = bad
     asked = math.degrees(margin)
@@ -308,11 +311,12 @@ def _no_route_error(task: Task, path: TaskPath, s_path: FloatArray, phi_own: Flo
     if i < 0:
         head = words
     else:
-        head = (f"path target {i + 1} -> {i + 2}: no route was found whose linear moves "
-                f"(MoveL, as the controller runs them) all stay inside the axis ranges with "
-                f"every target {asked:g} deg inside: on the best route found, the move between "
-                f"these two targets leaves the range ({words}); the rotations that keep the "
-                f"targets inside around there are not linked by a move that stays inside")
+        head = (f"path target {i + 1} -> {i + 2}: no route keeps every linear move (MoveL, "
+                f"as the controller runs it) inside the axis ranges with every target "
+                f"{asked:g} deg inside, at any axis speed: on the reference's route this move "
+                f"leaves the range ({words}), and a search over every rotation per target "
+                f"({360 / moveroute.GRID:g} deg apart, every move followed as the controller "
+                "runs it) finds no route either")
     if found is None:
         return UserError(f"{head}. No axis margin gives such a route (tried down to 0 deg): "
                          "the controller would stop on that move (50050 position outside "
