@@ -260,9 +260,14 @@ def _move_checked(task: Task, path: TaskPath, s_path: FloatArray, pr: PathRefere
     limited = got.factor == 1.0
     note = ("" if limited else reference._speed_words(
         reference._axes_over(q, qd[None, :] * pr.dt[:, None]), got.factor))
+    # The report's branch lines: the winner is the move-checked route's branch now.
+    outcomes = [dataclasses.replace(
+        b, reason=("the route with every linear move inside the ranges" if b.cfx == got.cfx
+                   else "the reference's best route, but it has a linear move leaving the "
+                   "ranges" if b.cfx == old.cfx else b.reason)) for b in old.branches]
     ref = dataclasses.replace(old, cfx=got.cfx, phi=phi, grid_phi=phi, W=W, U=U, q=q,
-                              speed_limited=limited, speed_note=note, fast_steps=None,
-                              speed_factor=None if limited else got.factor)
+                              branches=outcomes, speed_limited=limited, speed_note=note,
+                              fast_steps=None, speed_factor=None if limited else got.factor)
     return dataclasses.replace(pr, reference=ref,
                                targets=_reference_at_targets(task, s_path, ref, pr.tau, margin))
 
