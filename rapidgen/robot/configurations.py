@@ -253,4 +253,4 @@ def check_linear_moves(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: F
         "written. `rapidgen fit` checks every move of the program it fits for (online with "
         "the reference where p(s) does not serve, or --baked) on its own path and refuses "
         "a path where no route keeps them in range: fit the model on this path, or "
-        "generate without --online-only / --bake fit")
+        "generate without --online-only")
