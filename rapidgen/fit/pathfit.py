@@ -315,6 +315,12 @@ def _no_route_error(task: Task, path: TaskPath, s_path: FloatArray, phi_own: Flo
             hi_k = mid - 1
     if i < 0:
         head = words
+    elif s_path.shape[0] > moveroute.MAX_TARGETS:
+        head = (f"path target {i + 1} -> {i + 2}: on the reference's route this linear move "
+                f"(MoveL, as the controller runs it) leaves the axis ranges ({words}); the "
+                f"search for a route whose every move stays inside runs on paths of at most "
+                f"{moveroute.MAX_TARGETS} targets (this one has {s_path.shape[0]}): fit the "
+                "part of the path around this move on its own")
     else:
         head = (f"path target {i + 1} -> {i + 2}: no route keeps every linear move (MoveL, "
                 f"as the controller runs it) inside the axis ranges with every target "
@@ -322,6 +328,9 @@ def _no_route_error(task: Task, path: TaskPath, s_path: FloatArray, phi_own: Flo
                 f"leaves the range ({words}), and a search over every rotation per target "
                 f"({360 / moveroute.GRID:g} deg apart, every move followed as the controller "
                 "runs it) finds no route either")
+    if found is None and s_path.shape[0] > moveroute.MAX_TARGETS:
+        return UserError(f"{head}. No smaller axis margin gives the reference a route that "
+                         "keeps them (tried down to 0 deg); no model is written", None)
     if found is None:
         return UserError(f"{head}. No axis margin gives such a route (tried down to 0 deg): "
                          "the controller would stop on that move (50050 position outside "
