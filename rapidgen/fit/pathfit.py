@@ -651,12 +651,17 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     from rapidgen.fit.segments import choose_program
 
     choice = choose_program(model, task, s_path, ref.cfx, pr.targets.phi, bl, margin)
-    bad = program_moves_out(task, s_path, choice.phi, choice.cfx)
-    if bad is not None:
-        # choose_program bakes the reference at both ends of every move that leaves the
-        # range, and the reference's moves passed above: only a target the controller's
-        # configurations do not reach on the branch gets here.
-        raise UserError(bad[1], SourcePos(file=source) if source else None)
+    # choose_program bakes the reference at both ends of every move that leaves the range
+    # (and the reference's moves passed above), so what is left of generate's check is that
+    # the controller's configurations reach every target on the branch (a second move check
+    # would cost 2.5 s CPU on a 10,000-target path).
+    from rapidgen.robot.configurations import nearest_configurations
+
+    try:
+        nearest_configurations(robot, task.pose(s_path, choice.phi), task.tool_T, choice.cfx,
+                               "refuse")
+    except UserError as exc:
+        raise UserError(exc.message, SourcePos(file=source) if source else None) from None
     ok_t = within_limits(robot, choice.q, margin)
     ver_t = Verification(phi_fit=choice.phi, U_fit=np.where(ok_t, choice.U, 0.0),
                          q_fit=choice.q, feasible=ok_t, segment=choice.seg)
