@@ -218,6 +218,130 @@ def _moves_in_range(task: Task, s_path: FloatArray, tgt: TargetReference) -> boo
     (``tgt``; position and rotation interpolated linearly, as a linear move runs, at the
     quarters of each move, :func:`reference._moves_out`) keep every axis within its range."""
     return reference._moves_out(task, s_path, tgt.phi, tgt.cfx, 0.0).size == 0
+def program_moves_out(task: Task, s_path: FloatArray, phi: FloatArray, cfx: int
+                      ) -> tuple[int, str] | None:
+    """The first move of the program holding phi[N] (rad) at the targets s_path[N, 5] (m, rad)
+    on branch ``cfx`` that ``generate`` refuses (a target the controller's configurations
+    do not reach on that branch, or a linear move that leaves an axis range on the way,
+    :func:`rapidgen.robot.configurations.check_linear_moves`): (move index i, target i ->
+    i + 1, 0-based; words), or None when the controller model runs every move in range."""
+    from rapidgen.robot.configurations import first_move_out, nearest_configurations
+
+    T = task.pose(s_path, phi)
+    try:
+        q = nearest_configurations(task.robot, T, task.tool_T, cfx, "refuse").q
+    except UserError as exc:
+        return -1, exc.message
+    return first_move_out(task.robot, T, task.tool_T, q)
+
+
+def _move_checked(task: Task, path: TaskPath, s_path: FloatArray, pr: PathReferenceRun,
+                  speed: float, branches: tuple[int, ...] | None, margin: float
+                  ) -> PathReferenceRun | None:
+    """``pr`` with its reference replaced by the route of :func:`rapidgen.fit.moveroute.
+    move_route` over the targets (every linear move followed as the controller runs it, the
+    smallest factor of the axis speeds with which such a route exists), for a path on which
+    the reference's own route has a move leaving the ranges; None when no such route exists,
+    or when the program holding it would still be refused (:func:`program_moves_out`)."""
+    import dataclasses
+
+    from rapidgen.fit import moveroute
+
+    n = s_path.shape[0]
+    idx = np.arange(n, dtype=float)
+    dt_t = dense_times(path, s_path, idx, speed)
+    got = moveroute.move_route(task, s_path, dt_t, margin, branches or tuple(range(8)))
+    if got is None or program_moves_out(task, s_path, got.phi, got.cfx) is not None:
+        return None
+    old = pr.reference
+    phi = np.interp(pr.tau, idx, got.phi)
+    W, U, q = task.criterion_at(pr.s_dense, phi, got.cfx)
+    qd = np.asarray(task.robot.qd_max, dtype=float)
+    limited = got.factor == 1.0
+    note = ("" if limited else reference._speed_words(
+        reference._axes_over(q, qd[None, :] * pr.dt[:, None]), got.factor))
+    # The report's branch lines: the winner is the move-checked route's branch now.
+    outcomes = [dataclasses.replace(
+        b, reason=("the route with every linear move inside the ranges" if b.cfx == got.cfx
+                   else "the reference's best route, but it has a linear move leaving the "
+                   "ranges" if b.cfx == old.cfx else b.reason)) for b in old.branches]
+    ref = dataclasses.replace(old, cfx=got.cfx, phi=phi, grid_phi=phi, W=W, U=U, q=q,
+                              branches=outcomes, speed_limited=limited, speed_note=note,
+                              fast_steps=None, speed_factor=None if limited else got.factor)
+    return dataclasses.replace(pr, reference=ref,
+                               targets=_reference_at_targets(task, s_path, ref, pr.tau, margin))
+
+
+#: Step (deg) of the axis margins tried when no route's moves keep the asked one.
+MARGIN_STEP_DEG = 0.1
+
+
+def _no_route_error(task: Task, path: TaskPath, s_path: FloatArray, phi_own: FloatArray,
+                    speed: float, branches: tuple[int, ...] | None, margin: float,
+                    scale_given: bool, bad: tuple[int, str]) -> UserError:
+    """The refusal of a path on which the reference's route (the program fit would deliver,
+    and ``generate --baked``) has a linear move ``bad`` (:func:`program_moves_out`) leaving
+    the axis ranges and :func:`_move_checked` finds no route either, with the largest margin
+    (tenths of a degree below ``margin``, rad) with which one of the two keeps every move in
+    range and how to ask for it. Each margin tried computes them again, with the limit
+    factor's scale of that margin unless the user gave one (``scale_given``): exactly what
+    ``fit --margin`` does. Found by bisection (a smaller margin only adds rotations to choose
+    from), after margin 0 alone."""
+    import dataclasses
+
+    from rapidgen.fit import moveroute
+
+    i, words = bad
+    asked = math.degrees(margin)
+
+    def works(k: int) -> bool:
+        m = math.radians(k * MARGIN_STEP_DEG)
+        t = task if scale_given else dataclasses.replace(task, limit_margin=limit_scale(m))
+        try:
+            pr = reference_and_baselines(t, path, s_path, phi_own, speed, branches, m)
+        except UserError:
+            return False
+        return (program_moves_out(t, s_path, pr.targets.phi, pr.targets.cfx) is None
+                or _move_checked(t, path, s_path, pr, speed, branches, m) is not None)
+
+    # Margin 0 first: where it has no route, no margin has (the common case, one reference).
+    found: int | None = 0 if works(0) else None
+    lo_k, hi_k = 1, (math.ceil(asked / MARGIN_STEP_DEG - 1e-9) - 1 if found == 0 else 0)
+    while lo_k <= hi_k:
+        mid = (lo_k + hi_k) // 2
+        if works(mid):
+            found, lo_k = mid, mid + 1
+        else:
+            hi_k = mid - 1
+    if i < 0:
+        head = words
+    elif s_path.shape[0] > moveroute.MAX_TARGETS:
+        head = (f"path target {i + 1} -> {i + 2}: on the reference's route this linear move "
+                f"(MoveL, as the controller runs it) leaves the axis ranges ({words}); the "
+                f"search for a route whose every move stays inside runs on paths of at most "
+                f"{moveroute.MAX_TARGETS} targets (this one has {s_path.shape[0]}): fit the "
+                "part of the path around this move on its own")
+    else:
+        head = (f"path target {i + 1} -> {i + 2}: no route keeps every linear move (MoveL, "
+                f"as the controller runs it) inside the axis ranges with every target "
+                f"{asked:g} deg inside, at any axis speed: on the reference's route this move "
+                f"leaves the range ({words}), and a search over every rotation per target "
+                f"({360 / moveroute.GRID:g} deg apart, every move followed as the controller "
+                "runs it) finds no route either")
+    if found is None and s_path.shape[0] > moveroute.MAX_TARGETS:
+        return UserError(f"{head}. No smaller axis margin gives the reference a route that "
+                         "keeps them (tried down to 0 deg); no model is written", None)
+    if found is None:
+        return UserError(f"{head}. No axis margin gives such a route (tried down to 0 deg): "
+                         "the controller would stop on that move (50050 position outside "
+                         "reach), so the path has to change there (its spray axis or its "
+                         "targets); no model is written", None)
+    deg = found * MARGIN_STEP_DEG
+    return UserError(f"{head}. The largest axis margin whose route keeps every move inside "
+                     f"is {deg:g} deg (asked: {asked:g} deg): fit with --margin {deg:g} to "
+                     "paint it that close to the range ends; no model is written", None)
+
+
 def _fast_words(ref: reference.PathReference) -> str:
     """The report's words on the reference's motion rule (:func:`reference.motion_allowance`)."""
     if ref.fast_steps is None:
@@ -386,6 +510,7 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     timings: dict[str, float] = {}
     if not (math.isfinite(margin) and margin >= 0):
         raise UserError(f"axis margin {math.degrees(margin):g} deg must be 0 or more")
+    limit_given = limit_margin is not None
     if limit_margin is None:
         limit_margin = limit_scale(margin)
     t0 = time.perf_counter()
@@ -416,6 +541,27 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
         pr = reference_and_baselines(task, path, s_path, phi_own, speed, branches, margin)
     except UserError as exc:
         raise UserError(exc.message, SourcePos(file=source) if source else None) from None
+    # The program with the reference at every target (generate --baked, and what the online
+    # program falls back to) must run on the controller: every target reached on the branch
+    # and every linear move between them in range, the check generate refuses a program by.
+    # Where the reference's moves fail it, the route is computed again over the targets with
+    # the controller's moves (rapidgen.fit.moveroute), and where none exists fit refuses
+    # here, not generate later.
+    bad = program_moves_out(task, s_path, pr.targets.phi, pr.targets.cfx)
+    route_note = ""
+    if bad is not None:
+        t_route = time.perf_counter()
+        checked = _move_checked(task, path, s_path, pr, speed, branches, margin)
+        if checked is None:
+            refusal = _no_route_error(task, path, s_path, phi_own, speed, branches, margin,
+                                      limit_given, bad)
+            raise UserError(refusal.message, SourcePos(file=source) if source else None)
+        pr = checked
+        pr.timings["reference_s"] += time.perf_counter() - t_route
+        route_note = (f"the reference's route had a linear move leaving the axis ranges "
+                      f"(path target {bad[0] + 1} -> {bad[0] + 2}: {bad[1]}); the route was "
+                      "computed again over the targets with every move followed as the "
+                      "controller runs it (rapidgen.fit.moveroute, 4-deg grid, not smoothed)")
     tau, s_dense, dt, ref = pr.tau, pr.s_dense, pr.dt, pr.reference
     bl, bl_dense = pr.baselines, pr.baselines_dense
     timings.update(pr.timings)
@@ -431,7 +577,7 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     ss: sampling.SampleSet | None = None
     samp_s = np.zeros((0, 5))
     samp_phi = np.zeros(0)
-    warnings: list[str] = []
+    warnings: list[str] = [route_note] if route_note else []
     # More samples than this per point of the densified path add nothing a fit of at most
     # 4 x 12 terms can use, and cost minutes and gigabytes (--samples 1000000 on 15 targets).
     cap = max(DEFAULT_SAMPLES, SAMPLES_PER_PATH_POINT * s_dense.shape[0])
@@ -505,6 +651,17 @@ def fit_model(path: TaskPath, tool: ToolData, robot: Robot, robot_file: str = "i
     from rapidgen.fit.segments import choose_program
 
     choice = choose_program(model, task, s_path, ref.cfx, pr.targets.phi, bl, margin)
+    # choose_program bakes the reference at both ends of every move that leaves the range
+    # (and the reference's moves passed above), so what is left of generate's check is that
+    # the controller's configurations reach every target on the branch (a second move check
+    # would cost 2.5 s CPU on a 10,000-target path).
+    from rapidgen.robot.configurations import nearest_configurations
+
+    try:
+        nearest_configurations(robot, task.pose(s_path, choice.phi), task.tool_T, choice.cfx,
+                               "refuse")
+    except UserError as exc:
+        raise UserError(exc.message, SourcePos(file=source) if source else None) from None
     ok_t = within_limits(robot, choice.q, margin)
     ver_t = Verification(phi_fit=choice.phi, U_fit=np.where(ok_t, choice.U, 0.0),
                          q_fit=choice.q, feasible=ok_t, segment=choice.seg)

@@ -805,7 +805,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     outcomes = _branch_outcomes(task, s, phis, margin, branches, res)
     b = int(np.argmin(res.total))
     if not math.isfinite(float(res.total[b])):
-        exc = _unpaintable(task, s, phis, margin, branches, res)
+        # (a probe's words are not shown: no need to look at every point's nodes)
+        exc = _unpaintable(task, s, phis, margin, branches, res, quick=_probe)
         if _probe:
             raise exc
         raise _with_largest_margin(exc, task, s, dt, n_grid, margin, qdot_cap, branches)
@@ -1267,7 +1268,7 @@ def _branch_outcomes(task: Task, s: FloatArray, phis: FloatArray, margin: float,
 
 
 def _unpaintable(task: Task, s: FloatArray, phis: FloatArray, margin: float,
-                 branches: tuple[int, ...], res: Any) -> Exception:
+                 branches: tuple[int, ...], res: Any, quick: bool = False) -> Exception:
     from rapidgen.errors import UserError
 
     b = int(np.argmax(res.blocked))  # the branch that got furthest
@@ -1275,17 +1276,24 @@ def _unpaintable(task: Task, s: FloatArray, phis: FloatArray, margin: float,
     cfx = int(branches[b])
     words, _ = _column_reason(task, s[blk], phis, margin, cfx)
     col = _node_joints(task, s[blk][None, :], phis)[0, cfx]
+    deg = math.degrees(margin)
+    head = (f"the path is not paintable: on no IK branch does one rotation about the spray "
+            f"axis per point reach every point with every axis {deg:g} deg inside its range")
     if np.any(np.isfinite(_node_cost(task, col, margin)[0])):
         # Rotations keeping the margin exist there: what stops the route is the way to them
         # (an axis cannot move more than a quarter turn between neighbours, nor through
         # its range end: axis 1's range is one turn).
-        words = (f"the rotations that keep every axis {math.degrees(margin):g} deg inside its "
+        words = (f"the rotations that keep every axis {deg:g} deg inside its "
                  "range there are not reached continuously from the points before (an axis "
                  "would have to pass its range end or turn more than a quarter turn between "
                  "neighbouring points)")
-    return UserError(f"the path is not paintable: on no IK branch does one rotation about the "
-                     f"spray axis per point reach every point within the axis ranges. The "
-                     f"branch that gets furthest (cfx={cfx}) stops at point {blk}: "
+        if not quick and paintable(task, s, margin, phis.size)[0]:
+            # Panel 3008: a rotation per point keeps the margin, but on the branch that has
+            # them everywhere axis 1 would pass its +-180 deg end between two points.
+            head = (f"the path is not paintable with every axis {deg:g} deg inside its range: "
+                    "every point has rotations about the spray axis that keep it, but no "
+                    "route links them")
+    return UserError(f"{head}. The branch that gets furthest (cfx={cfx}) stops at point {blk}: "
                      f"{words}", None)
 
 
