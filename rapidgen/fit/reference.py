@@ -876,12 +876,11 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     keep = speeds if rule is None else np.minimum(rule, speeds)
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, keep)
     if ease:
-        # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
-        # takes at v1000 needs a quarter of the joint velocity change it takes at v500.
-        f = EASE_SPEED_FACTOR
-        phi = ease_corners(task, s, phi, cfx, margin, dt / f,
-                           None if qdot_cap is None else f * qdot_cap,
-                           allow=keep)
+        # The route chosen again about the smoothed one with the controller's corners in
+        # view (rapidgen.fit.corners), at the programmed speed and EASE_SPEED_FACTOR times it.
+        from rapidgen.fit import corners
+
+        phi = corners.corner_route(task, s, phi, cfx, dt, margin, w, qdot_cap, keep)
     W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
     over_cap, _ = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)

@@ -1,0 +1,205 @@
+"""The reference's route chosen with its corners in view: a programme over pairs of nodes.
+
+The ladder of :func:`rapidgen.fit.reference.path_reference` is first order: an edge sees two
+points, so it can keep each step's joint motion within the axis speeds but not the corner the
+controller blends at each point, which needs three (issue 20: the z10 corners of the fitted
+programs at 1.1-1.5x an axis's acceleration where the best baseline's are 0.2-0.9, and a local
+easing after the ladder relieved one corner by loading its neighbours). This pass chooses the
+route again in a narrow band about the smoothed ladder route (the grid and band of
+:mod:`rapidgen.fit.refine`), by a dynamic programme whose state is a pair of neighbouring nodes,
+so that every corner is priced exactly as the controller model takes it.
+
+What makes the controller slow (rapidgen.controller.motion): over a corner's blend window the
+joint velocity changes from one segment's to the next one's; where that needs more than an
+axis's acceleration, the planner lowers the path speed so that it fits, and since the velocity
+change scales with the speed and the window with its inverse, the acceleration scales with its
+square: the corner is passed at ``1 / sqrt(L)`` of the programmed speed, ``L`` the largest
+acceleration over its limit (:func:`rapidgen.fit.reference.corner_accelerations`); on a step
+where an axis needs ``u`` times its speed, at ``1 / u``. The route's cost is its -log W (the
+ladder's node cost) plus :data:`SPEED_LOSS_COST` times the speed the controller loses, the sum
+over corners and steps of ``1 - 1/sqrt(L)`` and ``1 - 1/u`` where above 1, at the programmed
+speed and at :data:`rapidgen.fit.reference.EASE_SPEED_FACTOR` times it (a program run faster
+than planned). Its rules are the easing's (:func:`rapidgen.fit.reference.ease_corners`): every
+node within the axis margin and within ``EASE_U_COST`` of the given route's U at that point,
+no step's joint speed norm above the cap or an axis's motion above its allowance unless the
+given route's was, and every move between neighbours in margin half way (the controller moves
+linearly). The given route keeps every rule, so a route always exists.
+
+Units: s (m, rad), phi (rad, continuous), q (rad), dt (s), joint speeds rad/s.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from rapidgen.fit import refine
+from rapidgen.fit.task import Task
+from rapidgen.robot import kinematics
+
+FloatArray = NDArray[np.float64]
+
+#: Cost (in units of the node cost -log W) of the whole programmed speed lost at one corner or
+#: step. A fraction f of the speed lost at one point is worth f times this: at 100 a corner
+#: passed 1 % slower costs as much as 1 % of W at 100 points; so within the per-point budget of
+#: ``EASE_U_COST`` the speed comes first, as the easing it replaces held every corner to the
+#: controller's limits first and W second.
+SPEED_LOSS_COST = 100.0
+#: Steps of the path whose edges are computed at once (bounds the memory on a long path).
+BLOCK = 128
+
+
+def _joint_diff(d: FloatArray) -> FloatArray:
+    from rapidgen.fit.reference import _joint_diff as jd
+
+    return np.asarray(jd(d), dtype=float)
+
+
+def speed_loss(ratio: FloatArray, power: float) -> FloatArray:
+    """The share of the programmed speed the controller loses where a limit is exceeded by
+    ``ratio`` (the load over the limit): ``1 - ratio ** -power`` above 1, else 0. ``power``
+    1 for an axis speed (the path speed scales with it), 1/2 for a corner's acceleration (it
+    scales with the square of the path speed)."""
+    r = np.maximum(np.nan_to_num(np.asarray(ratio, dtype=float), nan=np.inf), 1.0)
+    return np.asarray(1.0 - r ** -power, dtype=float)
+
+
+def corner_ratio(v_in: FloatArray, v_out: FloatArray, window: FloatArray, acc_max: FloatArray
+                 ) -> FloatArray:
+    """The largest axis acceleration over its limit of corners whose joint velocity changes
+    from ``v_in[..., 6]`` to ``v_out[..., 6]`` (rad/s) over a blend window of ``window`` (s,
+    broadcast against the leading axes), ``acc_max[6]`` (rad/s^2) the limits."""
+    a = np.abs(v_out - v_in) / (np.asarray(window)[..., None] * acc_max)
+    return np.asarray(np.max(a, axis=-1), dtype=float)
+
+
+def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: FloatArray,
+                 margin: float, weights: FloatArray, cap: float | None = None,
+                 allow: FloatArray | None = None, *, factors: tuple[float, ...] | None = None,
+                 step: float = refine.REFINE_STEP,
+                 half_width: float = refine.REFINE_HALF_WIDTH,
+                 u_cost: float | None = None, loss_cost: float = SPEED_LOSS_COST,
+                 radius: float | None = None) -> FloatArray:
+    """The route phi[N] (rad, continuous) on branch cfx through s[N, 5] (m, rad) chosen again
+    within +-``half_width`` (rad) of ``phi`` on a grid of ``step`` (rad) with the controller's
+    corners in view (module docstring). ``dt[N - 1]`` (s): the time between neighbours at the
+    programmed speed; ``margin`` (rad): the axis margin; ``weights[N]``: the node cost's
+    arc-length weights; ``cap`` (rad/s) the joint-speed-norm cap; ``allow[N - 1, 6]`` (rad) the
+    per-axis motion allowance (both: not above them unless ``phi``'s step was). ``factors``:
+    the speeds (times the programmed one) at which the controller's slowdown is priced
+    (default 1 and EASE_SPEED_FACTOR); ``u_cost``: the share of U at a point the route may lose
+    against ``phi`` (default EASE_U_COST); ``radius`` (m): the zone (default ZONE_RADIUS)."""
+    from rapidgen.fit import reference as ref
+
+    s = np.asarray(s, dtype=float)
+    phi = np.asarray(phi, dtype=float)
+    n = s.shape[0]
+    if n < 3:
+        return phi.copy()
+    factors = (1.0, ref.EASE_SPEED_FACTOR) if factors is None else factors
+    u_cost = ref.EASE_U_COST if u_cost is None else u_cost
+    radius = ref.ZONE_RADIUS if radius is None else radius
+    dt = np.asarray(dt, dtype=float).reshape(-1)
+    h = max(1, round(half_width / step))
+    offs = step * np.arange(-h, h + 1)
+    G = offs.size
+    c0 = h                                                   # the given route's node
+    ph = phi[:, None] + offs[None, :]                        # [N, G]
+    q = task.ik(s[:, None, :], ph, cfx)                      # [N, G, 6]
+    q_in = q[:, c0]
+    node, _ = ref._node_cost(task, q, margin)
+    U = task.manipulability(np.nan_to_num(q))
+    node = np.where(U >= (1.0 - u_cost) * U[:, c0:c0 + 1], node, np.inf)
+    node = node * np.asarray(weights, dtype=float)[:, None]
+    node[:, c0] = np.where(np.isfinite(node[:, c0]), node[:, c0], 0.0)
+
+    robot = task.robot
+    qd = np.asarray(robot.qd_max, dtype=float) * ref.CONTROLLER_LIMIT_SHARE
+    acc = np.asarray(robot.qdd_max, dtype=float) * ref.CONTROLLER_LIMIT_SHARE
+    seg = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    r = np.minimum(radius, 0.5 * np.minimum(seg[:-1], seg[1:]))
+    v = np.maximum(seg / dt, 1e-9)
+    window = np.maximum(r / v[:-1] + r / v[1:], 1e-6)        # [N - 2] at the programmed speed
+
+    dq_in = np.abs(_joint_diff(np.diff(q_in, axis=0)))       # [N - 1, 6]
+    rate_in = np.linalg.norm(dq_in, axis=-1) / dt
+    own = None if allow is None else np.maximum(np.asarray(allow, dtype=float), dq_in)
+
+    def steps(lo: int, hi: int) -> tuple[FloatArray, FloatArray]:
+        """Steps lo..hi - 1 [m, G(from), G(to)]: the joint velocities (rad/s, [..., 6]) and
+        the edge costs (the speed lost, inf not allowed)."""
+        dq = _joint_diff(q[lo + 1:hi + 1, None, :, :] - q[lo:hi, :, None, :])
+        d = dt[lo:hi, None, None]
+        ok = np.isfinite(dq).all(axis=-1)
+        dq = np.nan_to_num(dq, nan=np.pi)
+        if own is not None:
+            ok &= np.all(np.abs(dq) <= own[lo:hi, None, None, :] * (1 + 1e-9), axis=-1)
+        if cap is not None:
+            rate = np.linalg.norm(dq, axis=-1) / d
+            ok &= rate <= np.maximum(cap, rate_in[lo:hi])[:, None, None] * (1 + 1e-9)
+        # Half way between neighbours (s and phi linear, as the controller moves) in margin.
+        s_mid = 0.5 * (s[lo:hi] + s[lo + 1:hi + 1])
+        ph_mid = 0.5 * (ph[lo:hi, :, None] + ph[lo + 1:hi + 1, None, :])
+        q_mid = task.ik(s_mid[:, None, None, :], ph_mid, cfx)
+        ok &= kinematics.within_limits(robot, q_mid, margin)
+        ok[:, c0, c0] = True
+        vel = dq / d[..., None]
+        u_ratio = np.max(np.abs(vel) / qd, axis=-1)
+        pen = sum(speed_loss(f * u_ratio, 1.0) for f in factors)
+        return vel, np.where(ok, loss_cost * pen, np.inf)
+
+    block: dict[str, object] = {"lo": 0, "hi": 0}
+
+    def step_at(i: int) -> tuple[FloatArray, FloatArray]:
+        if not (int(block["lo"]) <= i < int(block["hi"])):   # type: ignore[call-overload]
+            hi = min(i + BLOCK, n - 1)
+            vel_b, edge_b = steps(i, hi)
+            block.update(lo=i, hi=hi, vel=vel_b, edge=edge_b)
+        j = i - int(block["lo"])   # type: ignore[call-overload]
+        return (np.asarray(block["vel"])[j], np.asarray(block["edge"])[j])
+
+    # V[a, b]: the best cost of a route through node a at i - 1 and b at i.
+    vel_prev, edge0 = step_at(0)
+    V = node[0][:, None] + edge0 + node[1][None, :]
+    back = np.zeros((n - 2, G, G), dtype=np.int16)
+    for i in range(1, n - 1):
+        # The corner at i of the route a -> b -> c: velocity vel_prev[a, b] in, vel[b, c] out.
+        vel, edge_i = step_at(i)
+        ratio = corner_ratio(vel_prev[:, :, None, :], vel[None, :, :, :], window[i - 1], acc)
+        pen = sum(speed_loss(f * f * ratio, 0.5) for f in factors)
+        cand = V[:, :, None] + loss_cost * pen
+        k = np.argmin(cand, axis=0)                       # [Gb, Gc]
+        best = np.take_along_axis(cand, k[None], axis=0)[0]
+        V = best + edge_i + node[i + 1][None, :]
+        back[i - 1] = k
+        vel_prev = vel
+    flat = int(np.argmin(V))
+    b, c = divmod(flat, G)
+    if not np.isfinite(V[b, c]):
+        return phi.copy()
+    idx = np.zeros(n, dtype=np.int64)
+    idx[n - 1], idx[n - 2] = c, b
+    for i in range(n - 2, 0, -1):
+        idx[i - 1] = int(back[i - 1][idx[i], idx[i + 1]])
+    return np.asarray(ph[np.arange(n), idx], dtype=float)
+
+
+def route_speed_loss(task: Task, s: FloatArray, q: FloatArray, dt: FloatArray,
+                     factors: tuple[float, ...] | None = None, radius: float | None = None
+                     ) -> tuple[FloatArray, FloatArray]:
+    """(per inner point [N - 2], per step [N - 1]) the share of the programmed speed the
+    controller model loses at the corners and steps of a route q[N, 6] (rad) through s[N, 5]
+    (m, rad), dt[N - 1] (s) apart at the programmed speed, summed over ``factors`` (default
+    1 and EASE_SPEED_FACTOR): what :func:`corner_route` prices, route by route."""
+    from rapidgen.fit import reference as ref
+
+    factors = (1.0, ref.EASE_SPEED_FACTOR) if factors is None else factors
+    radius = ref.ZONE_RADIUS if radius is None else radius
+    robot = task.robot
+    qd = np.asarray(robot.qd_max, dtype=float) * ref.CONTROLLER_LIMIT_SHARE
+    acc = np.asarray(robot.qdd_max, dtype=float) * ref.CONTROLLER_LIMIT_SHARE
+    a = np.max(np.abs(ref.corner_accelerations(s, q, dt, radius)) / acc, axis=1)
+    u = np.max(np.abs(_joint_diff(np.diff(q, axis=0))) / dt[:, None] / qd, axis=1)
+    corner = sum(speed_loss(f * f * a, 0.5) for f in factors)
+    steps = sum(speed_loss(f * u, 1.0) for f in factors)
+    return np.asarray(corner, dtype=float), np.asarray(steps, dtype=float)
