@@ -109,7 +109,7 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
     q_in = q[:, c0]
     node, _ = ref._node_cost(task, q, margin)
     U = task.manipulability(np.nan_to_num(q))
-    node = np.where(U >= (1.0 - u_cost) * U[:, c0:c0 + 1], node, np.inf)
+    node = np.where((1.0 - u_cost) * U[:, c0:c0 + 1] <= U, node, np.inf)
     node = node * np.asarray(weights, dtype=float)[:, None]
     node[:, c0] = np.where(np.isfinite(node[:, c0]), node[:, c0], 0.0)
 
