@@ -156,7 +156,7 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
             vel_b, edge_b = steps(i, hi)
             block.update(lo=i, hi=hi, vel=vel_b, edge=edge_b)
         j = i - int(block["lo"])   # type: ignore[call-overload]
-        return (np.asarray(block["vel"])[j], np.asarray(block["edge"])[j])
+        return np.asarray(block["vel"])[j], np.asarray(block["edge"])[j]
 
     # V[a, b]: the best cost of a route through node a at i - 1 and b at i.
     vel_prev, edge0 = step_at(0)
