@@ -19,7 +19,9 @@ where an axis needs ``u`` times its speed, at ``1 / u``. The route's cost is its
 ladder's node cost) plus :data:`SPEED_LOSS_COST` times the speed the controller loses, the sum
 over corners and steps of ``1 - 1/sqrt(L)`` and ``1 - 1/u`` where above 1, at the programmed
 speed and at :data:`rapidgen.fit.reference.EASE_SPEED_FACTOR` times it (a program run faster
-than planned). Its rules are the easing's (:func:`rapidgen.fit.reference.ease_corners`): every
+than planned), and on the first and last step the share of the step that the ramp from and to
+standstill runs longer than the TCP's own, where an axis's acceleration holds it
+(:func:`ramp_loss`). Its rules are the easing's (:func:`rapidgen.fit.reference.ease_corners`): every
 node within the axis margin and within ``EASE_U_COST`` of the given route's U at that point,
 no step's joint speed norm above the cap or an axis's motion above its allowance unless the
 given route's was, and every move between neighbours in margin half way (the controller moves
@@ -40,11 +42,12 @@ from rapidgen.robot import kinematics
 FloatArray = NDArray[np.float64]
 
 #: Cost (in units of the node cost -log W) of the whole programmed speed lost at one corner or
-#: step. A fraction f of the speed lost at one point is worth f times this: at 100 a corner
-#: passed 1 % slower costs as much as 1 % of W at 100 points; so within the per-point budget of
-#: ``EASE_U_COST`` the speed comes first, as the easing it replaces held every corner to the
-#: controller's limits first and W second.
-SPEED_LOSS_COST = 100.0
+#: step: a share f of the speed lost at one point costs as much as the share f of W lost at
+#: one point (-log(1 - f) ~ f), the neutral exchange. Measured (issue 20, fifth round): at
+#: 100 (the speed first within the per-point U budget, as the easing it replaces) panel 2's
+#: worst target fell from 0.970 to 0.967 of the optimum's; at 1 it stays at 0.970 and the
+#: speed misses it fixes at 100 stay fixed except panel 3021 at v1000.
+SPEED_LOSS_COST = 1.0
 #: Steps of the path whose edges are computed at once (bounds the memory on a long path).
 BLOCK = 128
 
@@ -64,6 +67,21 @@ def speed_loss(ratio: FloatArray, power: float) -> FloatArray:
     return np.asarray(1.0 - r ** -power, dtype=float)
 
 
+def ramp_loss(dq: FloatArray, ds: float, speed: float, acc_max: FloatArray, tcp_acc: float,
+              factors: tuple[float, ...]) -> FloatArray:
+    """The speed lost on a step of ``ds`` (m) from or to standstill with joint motion
+    ``dq[..., 6]`` (rad) at the programmed ``speed`` (m/s) times each of ``factors``: the ramp
+    runs at a = min(``tcp_acc``, min_i acc_max_i ds / |dq_i|) (m/s^2), over (f v)^2 / (2 a) of
+    path; the part beyond the TCP's own ramp, over ds, is the share of the step the axes make
+    slower than the TCP alone would (a step held at its whole speed loses 0)."""
+    with np.errstate(divide="ignore"):
+        a = np.min(acc_max * ds / np.maximum(np.abs(dq), 1e-12), axis=-1)
+    a = np.minimum(a, tcp_acc) if np.isfinite(tcp_acc) else a
+    extra = 0.5 * (1.0 / np.maximum(a, 1e-9) - (1.0 / tcp_acc if np.isfinite(tcp_acc) else 0.0))
+    return np.asarray(sum((f * speed) ** 2 * extra / max(ds, 1e-9) for f in factors),
+                      dtype=float)
+
+
 def corner_ratio(v_in: FloatArray, v_out: FloatArray, window: FloatArray, acc_max: FloatArray
                  ) -> FloatArray:
     """The largest axis acceleration over its limit of corners whose joint velocity changes
@@ -78,7 +96,7 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
                  allow: FloatArray | None = None, *, factors: tuple[float, ...] | None = None,
                  step: float = refine.REFINE_STEP,
                  half_width: float = refine.REFINE_HALF_WIDTH,
-                 u_cost: float | None = None, loss_cost: float = SPEED_LOSS_COST,
+                 u_cost: float | None = None, loss_cost: float | None = None,
                  radius: float | None = None) -> FloatArray:
     """The route phi[N] (rad, continuous) on branch cfx through s[N, 5] (m, rad) chosen again
     within +-``half_width`` (rad) of ``phi`` on a grid of ``step`` (rad) with the controller's
@@ -98,6 +116,7 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
         return phi.copy()
     factors = (1.0, ref.EASE_SPEED_FACTOR) if factors is None else factors
     u_cost = ref.EASE_U_COST if u_cost is None else u_cost
+    loss_cost = SPEED_LOSS_COST if loss_cost is None else loss_cost
     radius = ref.ZONE_RADIUS if radius is None else radius
     dt = np.asarray(dt, dtype=float).reshape(-1)
     h = max(1, round(half_width / step))
@@ -125,6 +144,8 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
     rate_in = np.linalg.norm(dq_in, axis=-1) / dt
     own = None if allow is None else np.maximum(np.asarray(allow, dtype=float), dq_in)
 
+    tcp_acc = float(robot.tcp_acc_max) * ref.CONTROLLER_LIMIT_SHARE
+
     def steps(lo: int, hi: int) -> tuple[FloatArray, FloatArray]:
         """Steps lo..hi - 1 [m, G(from), G(to)]: the joint velocities (rad/s, [..., 6]) and
         the edge costs (the speed lost, inf not allowed)."""
@@ -146,6 +167,10 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
         vel = dq / d[..., None]
         u_ratio = np.max(np.abs(vel) / qd, axis=-1)
         pen = sum(speed_loss(f * u_ratio, 1.0) for f in factors)
+        for e in {0, n - 2} & set(range(lo, hi)):
+            # The first and last step: the controller ramps from and to standstill there,
+            # at the TCP's acceleration unless an axis's (|dq_i / ds| a <= qdd_i) is less.
+            pen[e - lo] += ramp_loss(np.abs(dq[e - lo]), seg[e], v[e], acc, tcp_acc, factors)
         return vel, np.where(ok, loss_cost * pen, np.inf)
 
     block: dict[str, object] = {"lo": 0, "hi": 0}

@@ -1,0 +1,201 @@
+"""Issue 20, the programmed speed held at the corners: the path reference's programme over
+pairs of nodes (rapidgen.fit.corners), checked on seeded random routes against an enumeration
+of every route of a small band with the cost written here from the controller's corner blends
+(rapidgen.fit.reference.corner_accelerations) and axis speeds, and against the controller
+model's own log (rapidgen.sim.cycle at v1000, zone z10)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+from rapid_values import panel_piece
+
+from rapidgen.controller.motion import Limits
+from rapidgen.fit import corners, reference
+from rapidgen.fit.strategies import continue_joints
+from rapidgen.fit.task import Task
+from rapidgen.robot import kinematics
+from rapidgen.robot.spec import load_robot
+from rapidgen.robot.tooldata import default_tool
+from rapidgen.sim import cycle
+
+ROBOT = load_robot("irb140")
+TOOL = default_tool()
+MARGIN = reference.HARD_MARGIN
+
+
+def _jagged(task: Task, s: np.ndarray, seed: int, deg: float = 2.0) -> tuple[np.ndarray, int]:
+    """The reference (not eased) with +-``deg`` of seeded noise, within the margin."""
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    ref = reference.path_reference(task, s, ds / 0.5, ease=False)
+    rng = np.random.default_rng(seed)
+    phi = ref.phi + np.radians(rng.uniform(-deg, deg, s.shape[0]))
+    ok = kinematics.within_limits(ROBOT, task.ik(s, phi, ref.cfx), MARGIN)
+    return np.where(ok, phi, ref.phi), ref.cfx
+
+
+def _slowdown(s: np.ndarray, q: np.ndarray, dt: np.ndarray) -> NDArray[np.float64]:
+    """The controller's speed lost over routes q[..., N, 6] (rad) at the programmed speed (dt
+    s between neighbours) and twice it, written from the controller model's limits: at a
+    corner 1 - 1/sqrt(L), L the z10 blend's largest axis acceleration over its limit (the
+    joint velocity change over r before and after the corner, r cut to half the shorter
+    neighbour; it scales with the square of the speed), on a step 1 - 1/u, u the largest axis
+    speed over its limit."""
+    lim = Limits.of(ROBOT)
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    d = np.diff(q, axis=-2)
+    d[..., 5] = (d[..., 5] + np.pi) % (2 * np.pi) - np.pi        # axis 6 the shorter way
+    vel = d / dt[:, None]
+    r = np.minimum(0.010, 0.5 * np.minimum(ds[:-1], ds[1:]))
+    window = r / (ds[:-1] / dt[:-1]) + r / (ds[1:] / dt[1:])
+    acc = np.abs(np.diff(vel, axis=-2)) / window[:, None] / (lim.qdd_max * lim.margin)
+    u = np.abs(vel) / (lim.qd_max * lim.margin)
+    total = np.zeros(q.shape[:-2])
+    for f in (1.0, 2.0):
+        L = np.max(acc, axis=-1) * f * f
+        total += np.sum(np.where(L > 1, 1 - 1 / np.sqrt(np.maximum(L, 1)), 0.0), axis=-1)
+        uu = np.max(u, axis=-1) * f
+        total += np.sum(np.where(uu > 1, 1 - 1 / np.maximum(uu, 1), 0.0), axis=-1)
+    return np.asarray(total, dtype=float)
+
+
+def _objectives(task: Task, s: np.ndarray, phi_in: np.ndarray, offs: np.ndarray, cfx: int,
+                dt: np.ndarray, cap: float, allow: np.ndarray, routes: np.ndarray
+                ) -> NDArray[np.float64]:
+    """The programme's objective of routes (rows of ``routes[R, N]``: the offset index per
+    point, phi = phi_in + offs[index]), written here: -log W at every node plus
+    SPEED_LOSS_COST times the slowdown; inf where a rule is broken (a node out of margin or
+    below 99 % of the given route's U, a step above the cap or an axis's allowance beyond
+    the given route's, a move out of margin half way), the given route's own steps allowed."""
+    n, G = s.shape[0], offs.size
+    c0 = G // 2
+    q_all = task.ik(s[:, None, :], phi_in[:, None] + offs[None, :], cfx)       # [N, G, 6]
+    rows = np.arange(n)
+    q = q_all[rows[None, :], routes]                                           # [R, N, 6]
+    cost, _ = reference._node_cost(task, q, MARGIN)
+    U = task.manipulability(q)
+    U_in = task.manipulability(q_all[:, c0])
+    bad = ~np.isfinite(cost).all(axis=1)
+    bad |= np.any((1 - reference.EASE_U_COST) * U_in * (1 - 1e-12) > U, axis=1)
+    d = np.abs(reference._joint_diff(np.diff(q, axis=1)))
+    d_in = np.abs(reference._joint_diff(np.diff(q_all[:, c0], axis=0)))
+    rate, rate_in = np.linalg.norm(d, axis=-1) / dt, np.linalg.norm(d_in, axis=-1) / dt
+    ok = (rate <= np.maximum(cap, rate_in) * (1 + 1e-9)) & np.all(
+        d <= np.maximum(allow, d_in) * (1 + 1e-9), axis=-1)
+    ph = phi_in[:, None] + offs[None, :]
+    mid_phi = 0.5 * (ph[:-1, :, None] + ph[1:, None, :])                      # [N-1, G, G]
+    mid = task.ik(0.5 * (s[:-1] + s[1:])[:, None, None, :], mid_phi, cfx)
+    mid_ok = kinematics.within_limits(ROBOT, mid, MARGIN)
+    ok &= mid_ok[rows[None, :-1], routes[:, :-1], routes[:, 1:]]
+    same = (routes[:, :-1] == c0) & (routes[:, 1:] == c0)
+    bad |= ~np.all(ok | same, axis=1)
+    total = np.sum(np.where(np.isfinite(cost), cost, 0.0), axis=1)
+    total = total + corners.SPEED_LOSS_COST * _slowdown(s, q, dt)
+    return np.asarray(np.where(bad, np.inf, total), dtype=float)
+
+
+@pytest.mark.parametrize("seed", [9, 21])
+def test_the_programme_finds_the_best_route_of_its_band(seed: int) -> None:
+    """Every route of a 5-node band over 6 points enumerated (15625): the programme's route
+    is the cheapest by the objective written here."""
+    task, s = panel_piece(seed, 6, 1)
+    phi, cfx = _jagged(task, s, seed)
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    dt = ds / 1.0                                               # v1000
+    q0 = task.ik(s, phi, cfx)
+    d0 = np.abs(reference._joint_diff(np.diff(q0, axis=0)))
+    cap = float(np.median(np.linalg.norm(d0, axis=1) / dt))
+    allow = np.quantile(d0, 0.6, axis=0)[None, :].repeat(d0.shape[0], axis=0)
+    step, half = math.radians(1.0), math.radians(2.0)
+    got = corners.corner_route(task, s, phi, cfx, dt, MARGIN, np.ones(6), cap, allow,
+                               step=step, half_width=half)
+    offs = step * np.arange(-2, 3)
+    routes = np.array(list(itertools.product(range(5), repeat=6)))
+    costs = _objectives(task, s, phi, offs, cfx, dt, cap, allow, routes)
+    best = int(np.argmin(costs))
+    assert math.isfinite(costs[best])
+    pick = np.rint((got - phi) / step).astype(np.int64) + 2
+    np.testing.assert_allclose(got, phi + offs[pick], atol=1e-12)
+    mine = _objectives(task, s, phi, offs, cfx, dt, cap, allow, pick[None, :])[0]
+    assert mine == pytest.approx(costs[best], rel=1e-7, abs=1e-7)
+    # Not the given route: the noise leaves corners the band can soften.
+    assert costs[best] < costs[np.flatnonzero(np.all(routes == 2, axis=1))[0]]
+
+
+@pytest.mark.parametrize("seed", [9, 21])
+def test_the_route_keeps_every_rule_and_loses_less_speed(seed: int) -> None:
+    task, s = panel_piece(seed, 30, 3)
+    phi, cfx = _jagged(task, s, seed)
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    dt = ds / 0.5                                               # v500 (priced at v1000 too)
+    q0 = task.ik(s, phi, cfx)
+    d0 = np.abs(reference._joint_diff(np.diff(q0, axis=0)))
+    cap = float(np.median(np.linalg.norm(d0, axis=1) / dt))
+    allow = np.quantile(d0, 0.6, axis=0)[None, :].repeat(d0.shape[0], axis=0)
+    out = corners.corner_route(task, s, phi, cfx, dt, MARGIN, np.ones(s.shape[0]), cap, allow)
+    q1 = task.ik(s, out, cfx)
+    assert _slowdown(s, q0, dt) > 0.5  # the noise makes corners the controller slows for
+    assert _slowdown(s, q1, dt) < _slowdown(s, q0, dt)
+    assert np.all(np.abs(out - phi) <= corners.refine.REFINE_HALF_WIDTH + 1e-12)
+    assert np.all(kinematics.within_limits(ROBOT, q1, MARGIN))
+    U0, U1 = task.manipulability(q0), task.manipulability(q1)
+    assert np.all(U1 >= (1 - reference.EASE_U_COST) * U0 * (1 - 1e-12))
+    d1 = np.abs(reference._joint_diff(np.diff(q1, axis=0)))
+    rate0, rate1 = np.linalg.norm(d0, axis=1) / dt, np.linalg.norm(d1, axis=1) / dt
+    assert np.all(rate1 <= np.maximum(cap, rate0) * (1 + 1e-9))
+    assert np.all(d1 <= np.maximum(allow, d0) * (1 + 1e-9))
+    # What the programme prices is what the function that reports it says.
+    c, st = corners.route_speed_loss(task, s, q1, dt)
+    assert float(np.sum(c) + np.sum(st)) == pytest.approx(_slowdown(s, q1, dt), rel=1e-9)
+
+
+def test_pricing_changes_a_route_only_where_the_controller_slows() -> None:
+    """At 20 mm/s no corner or step needs more than the axes give: the priced route is the
+    unpriced one (W's best of the band under the rules); at v1000 it is not."""
+    task, s = panel_piece(9, 30, 3)
+    phi, cfx = _jagged(task, s, 9)
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    w = np.ones(s.shape[0])
+    for v, differs in ((0.02, False), (1.0, True)):
+        dt = ds / v
+        free = corners.corner_route(task, s, phi, cfx, dt, MARGIN, w, loss_cost=0.0)
+        priced = corners.corner_route(task, s, phi, cfx, dt, MARGIN, w)
+        slow = _slowdown(s, task.ik(s, free, cfx), dt)
+        assert (slow > 0.0) == differs
+        assert (not np.allclose(free, priced)) == differs
+        if differs:
+            assert _slowdown(s, task.ik(s, priced, cfx), dt) < slow
+
+
+@dataclass
+class _Strategy:
+    name: str
+    label: str
+    T: NDArray[np.float64]
+    conf: NDArray[np.int64]
+    feasible: NDArray[np.bool_]
+    why: str = ""
+
+
+def test_the_route_is_slow_on_less_of_the_path_in_the_controller_model() -> None:
+    """The controller model's log at v1000 z10 (its own planner, not the programme's
+    arithmetic): the route chosen with its corners below 95 % of the speed on less of the
+    path."""
+    task, s = panel_piece(9, 30, 3)
+    phi, cfx = _jagged(task, s, 5)
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    out = corners.corner_route(task, s, phi, cfx, ds / 0.5, MARGIN, np.ones(s.shape[0]))
+    figs = []
+    for p in (phi, out):
+        q = continue_joints(ROBOT, task.ik(s, p, cfx))
+        st = _Strategy("route", "route", task.pose(s, p), kinematics.confdata(ROBOT, q),
+                       np.ones(s.shape[0], dtype=bool))
+        f = cycle.strategy_cycle(st, TOOL.tframe, ROBOT, 1000.0, "z10")
+        assert f.ran, f.why
+        figs.append(f)
+    assert math.isfinite(figs[0].share_slow) and figs[1].share_slow < figs[0].share_slow
