@@ -166,7 +166,9 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
         ok[:, c0, c0] = True
         vel = dq / d[..., None]
         u_ratio = np.max(np.abs(vel) / qd, axis=-1)
-        pen = sum(speed_loss(f * u_ratio, 1.0) for f in factors)
+        pen = np.zeros(u_ratio.shape)
+        for f in factors:
+            pen += speed_loss(f * u_ratio, 1.0)
         for e in {0, n - 2} & set(range(lo, hi)):
             # The first and last step: the controller ramps from and to standstill there,
             # at the TCP's acceleration unless an axis's (|dq_i / ds| a <= qdd_i) is less.
