@@ -611,8 +611,10 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     about it (:mod:`rapidgen.fit.refine`, the same rules; the coarse pass lets the cap take its
     grid slack for that, the refinement keeps the cap strictly) and the best refined total
     wins. It is then smoothed with a Gaussian of ``smooth_length`` (m) of arc length where that
-    keeps every axis within the margin and no step above the cap. ``base_q[N, 6]`` (rad): the
-    best feasible
+    keeps every axis within the margin and no step above the cap, and, with ``ease``, chosen
+    again in a narrow band about that with the controller's corners in view (a programme over
+    pairs of nodes pricing the speed the controller loses at each z10 corner, step and ramp,
+    :func:`rapidgen.fit.corners.corner_route`). ``base_q[N, 6]`` (rad): the best feasible
     baseline's joints at the points; a step on which an axis moves more than the controller
     allows at EASE_SPEED_FACTOR times the programmed speed, or ramps from or to standstill
     slower than the TCP's own ramp, and more than the baseline does there
@@ -1154,7 +1156,9 @@ def corner_accelerations(s: FloatArray, q: FloatArray, dt: FloatArray,
 def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float,
                  dt: FloatArray, cap: float | None = None, radius: float = ZONE_RADIUS,
                  rounds: int = EASE_ROUNDS, allow: FloatArray | None = None) -> FloatArray:
-    """The route phi[N] (rad) on branch cfx with its corners eased where the controller would
+    """(A local repair, no longer called by :func:`path_reference`, which chooses the route
+    with its corners in view instead: :func:`rapidgen.fit.corners.corner_route`.)
+    The route phi[N] (rad) on branch cfx with its corners eased where the controller would
     slow down for them: where a corner's joint acceleration (:func:`corner_accelerations`, at
     the programmed speed) exceeds an axis's (the controller's limits as
     :class:`rapidgen.controller.motion.Limits` applies them), phi there moves half way towards its
