@@ -112,7 +112,8 @@ def test_the_programme_finds_the_best_route_of_its_band(seed: int) -> None:
     cap = float(np.median(np.linalg.norm(d0, axis=1) / dt))
     allow = np.quantile(d0, 0.6, axis=0)[None, :].repeat(d0.shape[0], axis=0)
     step, half = math.radians(1.0), math.radians(2.0)
-    got = corners.corner_route(task, s, phi, cfx, dt, MARGIN, np.ones(6), cap, allow,
+    got = corners.corner_route(task, s, phi, cfx, dt, MARGIN, np.ones(6),
+                               reference.corner_rules(task, MARGIN), cap, allow,
                                step=step, half_width=half)
     offs = step * np.arange(-2, 3)
     routes = np.array(list(itertools.product(range(5), repeat=6)))
@@ -137,7 +138,9 @@ def test_the_route_keeps_every_rule_and_loses_less_speed(seed: int) -> None:
     d0 = np.abs(reference._joint_diff(np.diff(q0, axis=0)))
     cap = float(np.median(np.linalg.norm(d0, axis=1) / dt))
     allow = np.quantile(d0, 0.6, axis=0)[None, :].repeat(d0.shape[0], axis=0)
-    out = corners.corner_route(task, s, phi, cfx, dt, MARGIN, np.ones(s.shape[0]), cap, allow)
+    rules = reference.corner_rules(task, MARGIN)
+    out = corners.corner_route(task, s, phi, cfx, dt, MARGIN, np.ones(s.shape[0]), rules, cap,
+                               allow)
     q1 = task.ik(s, out, cfx)
     assert _slowdown(s, q0, dt) > 0.5  # the noise makes corners the controller slows for
     assert _slowdown(s, q1, dt) < _slowdown(s, q0, dt)
@@ -150,7 +153,7 @@ def test_the_route_keeps_every_rule_and_loses_less_speed(seed: int) -> None:
     assert np.all(rate1 <= np.maximum(cap, rate0) * (1 + 1e-9))
     assert np.all(d1 <= np.maximum(allow, d0) * (1 + 1e-9))
     # What the programme prices is what the function that reports it says.
-    c, st = corners.route_speed_loss(task, s, q1, dt)
+    c, st = corners.route_speed_loss(task, s, q1, dt, rules)
     assert float(np.sum(c) + np.sum(st)) == pytest.approx(_slowdown(s, q1, dt), rel=1e-9)
 
 
@@ -161,10 +164,11 @@ def test_pricing_changes_a_route_only_where_the_controller_slows() -> None:
     phi, cfx = _jagged(task, s, 9)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     w = np.ones(s.shape[0])
+    rules = reference.corner_rules(task, MARGIN)
     for v, differs in ((0.02, False), (1.0, True)):
         dt = ds / v
-        free = corners.corner_route(task, s, phi, cfx, dt, MARGIN, w, loss_cost=0.0)
-        priced = corners.corner_route(task, s, phi, cfx, dt, MARGIN, w)
+        free = corners.corner_route(task, s, phi, cfx, dt, MARGIN, w, rules, loss_cost=0.0)
+        priced = corners.corner_route(task, s, phi, cfx, dt, MARGIN, w, rules)
         slow = _slowdown(s, task.ik(s, free, cfx), dt)
         assert (slow > 0.0) == differs
         assert (not np.allclose(free, priced)) == differs
@@ -189,7 +193,8 @@ def test_the_route_is_slow_on_less_of_the_path_in_the_controller_model() -> None
     task, s = panel_piece(9, 30, 3)
     phi, cfx = _jagged(task, s, 5)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
-    out = corners.corner_route(task, s, phi, cfx, ds / 0.5, MARGIN, np.ones(s.shape[0]))
+    out = corners.corner_route(task, s, phi, cfx, ds / 0.5, MARGIN, np.ones(s.shape[0]),
+                               reference.corner_rules(task, MARGIN))
     figs = []
     for p in (phi, out):
         q = continue_joints(ROBOT, task.ik(s, p, cfx))

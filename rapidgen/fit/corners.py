@@ -32,6 +32,9 @@ Units: s (m, rad), phi (rad, continuous), q (rad), dt (s), joint speeds rad/s.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -52,10 +55,22 @@ SPEED_LOSS_COST = 1.0
 BLOCK = 128
 
 
-def _joint_diff(d: FloatArray) -> FloatArray:
-    from rapidgen.fit.reference import _joint_diff as jd
+@dataclass(frozen=True)
+class CornerRules:
+    """What the programme takes from the path reference (which imports this module, so this
+    one may not import it): ``node_cost(q[..., 6])`` -> -log W (inf outside the axis margin),
+    ``joint_diff(d[..., 6])`` the joint differences as the reference measures them (axis 6
+    the shorter way round), ``factors`` the speeds (times the programmed one) the slowdown is
+    priced at, ``u_cost`` the share of U at a point the route may lose against the given
+    route, ``radius`` (m) the zone, ``limit_share`` the share of the axis limits the
+    controller plans with."""
 
-    return np.asarray(jd(d), dtype=float)
+    node_cost: Callable[[FloatArray], FloatArray]
+    joint_diff: Callable[[FloatArray], FloatArray]
+    factors: tuple[float, ...]
+    u_cost: float
+    radius: float
+    limit_share: float
 
 
 def speed_loss(ratio: FloatArray, power: float) -> FloatArray:
@@ -92,32 +107,25 @@ def corner_ratio(v_in: FloatArray, v_out: FloatArray, window: FloatArray, acc_ma
 
 
 def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: FloatArray,
-                 margin: float, weights: FloatArray, cap: float | None = None,
-                 allow: FloatArray | None = None, *, factors: tuple[float, ...] | None = None,
+                 margin: float, weights: FloatArray, rules: CornerRules,
+                 cap: float | None = None, allow: FloatArray | None = None, *,
                  step: float = refine.REFINE_STEP,
                  half_width: float = refine.REFINE_HALF_WIDTH,
-                 u_cost: float | None = None, loss_cost: float | None = None,
-                 radius: float | None = None) -> FloatArray:
+                 loss_cost: float = SPEED_LOSS_COST) -> FloatArray:
     """The route phi[N] (rad, continuous) on branch cfx through s[N, 5] (m, rad) chosen again
     within +-``half_width`` (rad) of ``phi`` on a grid of ``step`` (rad) with the controller's
     corners in view (module docstring). ``dt[N - 1]`` (s): the time between neighbours at the
     programmed speed; ``margin`` (rad): the axis margin; ``weights[N]``: the node cost's
-    arc-length weights; ``cap`` (rad/s) the joint-speed-norm cap; ``allow[N - 1, 6]`` (rad) the
-    per-axis motion allowance (both: not above them unless ``phi``'s step was). ``factors``:
-    the speeds (times the programmed one) at which the controller's slowdown is priced
-    (default 1 and EASE_SPEED_FACTOR); ``u_cost``: the share of U at a point the route may lose
-    against ``phi`` (default EASE_U_COST); ``radius`` (m): the zone (default ZONE_RADIUS)."""
-    from rapidgen.fit import reference as ref
-
+    arc-length weights; ``rules``: the node cost, the pricing speeds, the U budget and the
+    zone (:class:`CornerRules`); ``cap`` (rad/s) the joint-speed-norm cap; ``allow[N - 1, 6]``
+    (rad) the per-axis motion allowance (both: not above them unless ``phi``'s step was);
+    ``loss_cost``: the price of the speed lost (:data:`SPEED_LOSS_COST`)."""
     s = np.asarray(s, dtype=float)
     phi = np.asarray(phi, dtype=float)
     n = s.shape[0]
     if n < 3:
         return phi.copy()
-    factors = (1.0, ref.EASE_SPEED_FACTOR) if factors is None else factors
-    u_cost = ref.EASE_U_COST if u_cost is None else u_cost
-    loss_cost = SPEED_LOSS_COST if loss_cost is None else loss_cost
-    radius = ref.ZONE_RADIUS if radius is None else radius
+    factors, u_cost, radius, jd = rules.factors, rules.u_cost, rules.radius, rules.joint_diff
     dt = np.asarray(dt, dtype=float).reshape(-1)
     h = max(1, round(half_width / step))
     offs = step * np.arange(-h, h + 1)
@@ -126,30 +134,30 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
     ph = phi[:, None] + offs[None, :]                        # [N, G]
     q = task.ik(s[:, None, :], ph, cfx)                      # [N, G, 6]
     q_in = q[:, c0]
-    node, _ = ref._node_cost(task, q, margin)
+    node = np.asarray(rules.node_cost(q), dtype=float)
     U = task.manipulability(np.nan_to_num(q))
     node = np.where((1.0 - u_cost) * U[:, c0:c0 + 1] <= U, node, np.inf)
     node = node * np.asarray(weights, dtype=float)[:, None]
     node[:, c0] = np.where(np.isfinite(node[:, c0]), node[:, c0], 0.0)
 
     robot = task.robot
-    qd = np.asarray(robot.qd_max, dtype=float) * ref.CONTROLLER_LIMIT_SHARE
-    acc = np.asarray(robot.qdd_max, dtype=float) * ref.CONTROLLER_LIMIT_SHARE
+    qd = np.asarray(robot.qd_max, dtype=float) * rules.limit_share
+    acc = np.asarray(robot.qdd_max, dtype=float) * rules.limit_share
     seg = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     r = np.minimum(radius, 0.5 * np.minimum(seg[:-1], seg[1:]))
     v = np.maximum(seg / dt, 1e-9)
     window = np.maximum(r / v[:-1] + r / v[1:], 1e-6)        # [N - 2] at the programmed speed
 
-    dq_in = np.abs(_joint_diff(np.diff(q_in, axis=0)))       # [N - 1, 6]
+    dq_in = np.abs(jd(np.diff(q_in, axis=0)))       # [N - 1, 6]
     rate_in = np.linalg.norm(dq_in, axis=-1) / dt
     own = None if allow is None else np.maximum(np.asarray(allow, dtype=float), dq_in)
 
-    tcp_acc = float(robot.tcp_acc_max) * ref.CONTROLLER_LIMIT_SHARE
+    tcp_acc = float(robot.tcp_acc_max) * rules.limit_share
 
     def steps(lo: int, hi: int) -> tuple[FloatArray, FloatArray]:
         """Steps lo..hi - 1 [m, G(from), G(to)]: the joint velocities (rad/s, [..., 6]) and
         the edge costs (the speed lost, inf not allowed)."""
-        dq = _joint_diff(q[lo + 1:hi + 1, None, :, :] - q[lo:hi, :, None, :])
+        dq = jd(q[lo + 1:hi + 1, None, :, :] - q[lo:hi, :, None, :])
         d = dt[lo:hi, None, None]
         ok = np.isfinite(dq).all(axis=-1)
         dq = np.nan_to_num(dq, nan=np.pi)
@@ -212,21 +220,24 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
 
 
 def route_speed_loss(task: Task, s: FloatArray, q: FloatArray, dt: FloatArray,
-                     factors: tuple[float, ...] | None = None, radius: float | None = None
-                     ) -> tuple[FloatArray, FloatArray]:
+                     rules: CornerRules) -> tuple[FloatArray, FloatArray]:
     """(per inner point [N - 2], per step [N - 1]) the share of the programmed speed the
     controller model loses at the corners and steps of a route q[N, 6] (rad) through s[N, 5]
-    (m, rad), dt[N - 1] (s) apart at the programmed speed, summed over ``factors`` (default
-    1 and EASE_SPEED_FACTOR): what :func:`corner_route` prices, route by route."""
-    from rapidgen.fit import reference as ref
-
-    factors = (1.0, ref.EASE_SPEED_FACTOR) if factors is None else factors
-    radius = ref.ZONE_RADIUS if radius is None else radius
+    (m, rad), dt[N - 1] (s) apart at the programmed speed, summed over ``rules.factors``:
+    what :func:`corner_route` prices, route by route (the ramps left out)."""
     robot = task.robot
-    qd = np.asarray(robot.qd_max, dtype=float) * ref.CONTROLLER_LIMIT_SHARE
-    acc = np.asarray(robot.qdd_max, dtype=float) * ref.CONTROLLER_LIMIT_SHARE
-    a = np.max(np.abs(ref.corner_accelerations(s, q, dt, radius)) / acc, axis=1)
-    u = np.max(np.abs(_joint_diff(np.diff(q, axis=0))) / dt[:, None] / qd, axis=1)
-    corner = sum(speed_loss(f * f * a, 0.5) for f in factors)
-    steps = sum(speed_loss(f * u, 1.0) for f in factors)
-    return np.asarray(corner, dtype=float), np.asarray(steps, dtype=float)
+    qd = np.asarray(robot.qd_max, dtype=float) * rules.limit_share
+    acc = np.asarray(robot.qdd_max, dtype=float) * rules.limit_share
+    seg = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    r = np.minimum(rules.radius, 0.5 * np.minimum(seg[:-1], seg[1:]))
+    v = np.maximum(seg / dt, 1e-9)
+    window = np.maximum(r / v[:-1] + r / v[1:], 1e-6)
+    vel = rules.joint_diff(np.diff(q, axis=0)) / dt[:, None]
+    a = corner_ratio(vel[:-1], vel[1:], window, acc)
+    u = np.max(np.abs(vel) / qd, axis=1)
+    corner = np.zeros(a.shape)
+    steps = np.zeros(u.shape)
+    for f in rules.factors:
+        corner += speed_loss(f * f * a, 0.5)
+        steps += speed_loss(f * u, 1.0)
+    return corner, steps

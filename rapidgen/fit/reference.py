@@ -882,7 +882,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         # view (rapidgen.fit.corners), at the programmed speed and EASE_SPEED_FACTOR times it.
         from rapidgen.fit import corners
 
-        phi = corners.corner_route(task, s, phi, cfx, dt, margin, w, qdot_cap, keep)
+        phi = corners.corner_route(task, s, phi, cfx, dt, margin, w,
+                                   corner_rules(task, margin), qdot_cap, keep)
     W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
     over_cap, _ = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)
@@ -1151,6 +1152,20 @@ def corner_accelerations(s: FloatArray, q: FloatArray, dt: FloatArray,
     v = np.maximum(seg / dt, 1e-9)                      # the programmed TCP speed (m/s)
     window = np.maximum(r / v[:-1] + r / v[1:], 1e-6)
     return np.asarray((vel[1:] - vel[:-1]) / window[:, None], dtype=float)
+
+
+def corner_rules(task: Task, margin: float) -> Any:
+    """The rules of :func:`rapidgen.fit.corners.corner_route` as the path reference keeps
+    them: its node cost (-log W, ``margin`` rad), its joint differences, the slowdown priced at
+    the programmed speed and EASE_SPEED_FACTOR times it, U within EASE_U_COST at every point,
+    the z10 zone, the controller's share of the limits."""
+    from rapidgen.fit import corners
+
+    return corners.CornerRules(
+        node_cost=lambda q: np.asarray(_node_cost(task, q, margin)[0], dtype=float),
+        joint_diff=lambda d: np.asarray(_joint_diff(d), dtype=float),
+        factors=(1.0, EASE_SPEED_FACTOR), u_cost=EASE_U_COST, radius=ZONE_RADIUS,
+        limit_share=CONTROLLER_LIMIT_SHARE)
 
 
 def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float,
