@@ -147,6 +147,18 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
     r = np.minimum(radius, 0.5 * np.minimum(seg[:-1], seg[1:]))
     v = np.maximum(seg / dt, 1e-9)
     window = np.maximum(r / v[:-1] + r / v[1:], 1e-6)        # [N - 2] at the programmed speed
+    # Only where the controller slows on the given route (a corner or a step priced above 0,
+    # may the route leave it: a corner is three points and its relief moves the
+    # neighbours' corners too, so two points each way. Elsewhere the given route stays.
+    c_loss, s_loss = route_speed_loss(task, s, q_in, dt, rules)
+    hot = np.zeros(n, dtype=bool)
+    hot[1:-1] |= c_loss > 0
+    hot[:-1] |= s_loss > 0
+    hot[1:] |= s_loss > 0
+    for _ in range(2):
+        hot[1:] |= hot[:-1].copy()
+        hot[:-1] |= hot[1:].copy()
+    node[~hot] = np.where(np.arange(G)[None, :] == c0, node[~hot], np.inf)
 
     dq_in = np.abs(jd(np.diff(q_in, axis=0)))       # [N - 1, 6]
     rate_in = np.linalg.norm(dq_in, axis=-1) / dt
@@ -181,6 +193,9 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
             # The first and last step: the controller ramps from and to standstill there,
             # at the TCP's acceleration unless an axis's (|dq_i / ds| a <= qdd_i) is less.
             pen[e - lo] += ramp_loss(np.abs(dq[e - lo]), seg[e], v[e], acc, tcp_acc, factors)
+            # No axis further than on the given route's step: its ramp is no longer.
+            ok[e - lo] &= np.all(np.abs(dq[e - lo]) <= dq_in[e] * (1 + 1e-9) + 1e-12, axis=-1)
+            ok[e - lo, c0, c0] = True
         return vel, np.where(ok, loss_cost * pen, np.inf)
 
     block: dict[str, object] = {"lo": 0, "hi": 0}
