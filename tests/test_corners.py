@@ -39,13 +39,14 @@ def _jagged(task: Task, s: np.ndarray, seed: int, deg: float = 2.0) -> tuple[np.
     return np.where(ok, phi, ref.phi), ref.cfx
 
 
-def _slowdown(s: np.ndarray, q: np.ndarray, dt: np.ndarray) -> NDArray[np.float64]:
+def _slowdown(s: np.ndarray, q: np.ndarray, dt: np.ndarray, per_point: bool = False
+              ) -> NDArray[np.float64]:
     """The controller's speed lost over routes q[..., N, 6] (rad) at the programmed speed (dt
     s between neighbours) and twice it, written from the controller model's limits: at a
     corner 1 - 1/sqrt(L), L the z10 blend's largest axis acceleration over its limit (the
     joint velocity change over r before and after the corner, r cut to half the shorter
     neighbour; it scales with the square of the speed), on a step 1 - 1/u, u the largest axis
-    speed over its limit."""
+    speed over its limit. ``per_point``: (per corner [..., N - 2], per step [..., N - 1])."""
     lim = Limits.of(ROBOT)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     d = np.diff(q, axis=-2)
@@ -55,21 +56,24 @@ def _slowdown(s: np.ndarray, q: np.ndarray, dt: np.ndarray) -> NDArray[np.float6
     window = r / (ds[:-1] / dt[:-1]) + r / (ds[1:] / dt[1:])
     acc = np.abs(np.diff(vel, axis=-2)) / window[:, None] / (lim.qdd_max * lim.margin)
     u = np.abs(vel) / (lim.qd_max * lim.margin)
-    total = np.zeros(q.shape[:-2])
+    corner = np.zeros(acc.shape[:-1])
+    step = np.zeros(u.shape[:-1])
     for f in (1.0, 2.0):
         L = np.max(acc, axis=-1) * f * f
-        total += np.sum(np.where(L > 1, 1 - 1 / np.sqrt(np.maximum(L, 1)), 0.0), axis=-1)
+        corner += np.where(L > 1, 1 - 1 / np.sqrt(np.maximum(L, 1)), 0.0)
         uu = np.max(u, axis=-1) * f
-        total += np.sum(np.where(uu > 1, 1 - 1 / np.maximum(uu, 1), 0.0), axis=-1)
-    return np.asarray(total, dtype=float)
+        step += np.where(uu > 1, 1 - 1 / np.maximum(uu, 1), 0.0)
+    if per_point:
+        return corner, step  # type: ignore[return-value]
+    return np.asarray(np.sum(corner, axis=-1) + np.sum(step, axis=-1), dtype=float)
 
 
 def _objectives(task: Task, s: np.ndarray, phi_in: np.ndarray, offs: np.ndarray, cfx: int,
-                dt: np.ndarray, cap: float, allow: np.ndarray, routes: np.ndarray
-                ) -> NDArray[np.float64]:
+                dt: np.ndarray, cap: float, allow: np.ndarray, routes: np.ndarray,
+                loss_cost: float, reach: int | None) -> NDArray[np.float64]:
     """The programme's objective of routes (rows of ``routes[R, N]``: the offset index per
     point, phi = phi_in + offs[index]), written here: -log W at every node plus
-    SPEED_LOSS_COST times the slowdown; inf where a rule is broken (a node out of margin or
+    ``loss_cost`` times the slowdown; inf where a rule is broken (a node out of margin or
     below 99 % of the given route's U, a step above the cap or an axis's allowance beyond
     the given route's, a move out of margin half way), the given route's own steps allowed."""
     n, G = s.shape[0], offs.size
@@ -78,12 +82,26 @@ def _objectives(task: Task, s: np.ndarray, phi_in: np.ndarray, offs: np.ndarray,
     rows = np.arange(n)
     q = q_all[rows[None, :], routes]                                           # [R, N, 6]
     cost, _ = reference._node_cost(task, q, MARGIN)
+    d = np.abs(reference._joint_diff(np.diff(q, axis=1)))
+    d_in = np.abs(reference._joint_diff(np.diff(q_all[:, c0], axis=0)))
     U = task.manipulability(q)
     U_in = task.manipulability(q_all[:, c0])
     bad = ~np.isfinite(cost).all(axis=1)
     bad |= np.any((1 - reference.EASE_U_COST) * U_in * (1 - 1e-12) > U, axis=1)
-    d = np.abs(reference._joint_diff(np.diff(q, axis=1)))
-    d_in = np.abs(reference._joint_diff(np.diff(q_all[:, c0], axis=0)))
+    # Only within ``reach`` points of a corner or step the given route is slowed at may it
+    # move (None: anywhere).
+    c_in, s_in = _slowdown(s, q_all[:, c0], dt, per_point=True)
+    hot = np.zeros(n, dtype=bool)
+    hot[1:-1] |= c_in > 0
+    hot[:-1] |= s_in > 0
+    hot[1:] |= s_in > 0
+    if reach is not None:
+        near = np.array([hot[max(i - reach, 0):i + reach + 1].any() for i in range(n)])
+        bad |= np.any(~near[None, :] & (routes != c0), axis=1)
+    # The first and last step: no axis further than on the given route's.
+    for e in (0, n - 2):
+        ends = np.all(d[:, e] <= d_in[e] * (1 + 1e-9) + 1e-12, axis=-1)
+        bad |= ~ends & ~((routes[:, e] == c0) & (routes[:, e + 1] == c0))
     rate, rate_in = np.linalg.norm(d, axis=-1) / dt, np.linalg.norm(d_in, axis=-1) / dt
     ok = (rate <= np.maximum(cap, rate_in) * (1 + 1e-9)) & np.all(
         d <= np.maximum(allow, d_in) * (1 + 1e-9), axis=-1)
@@ -95,15 +113,21 @@ def _objectives(task: Task, s: np.ndarray, phi_in: np.ndarray, offs: np.ndarray,
     same = (routes[:, :-1] == c0) & (routes[:, 1:] == c0)
     bad |= ~np.all(ok | same, axis=1)
     total = np.sum(np.where(np.isfinite(cost), cost, 0.0), axis=1)
-    total = total + corners.SPEED_LOSS_COST * _slowdown(s, q, dt)
+    total = total + loss_cost * _slowdown(s, q, dt)
     return np.asarray(np.where(bad, np.inf, total), dtype=float)
 
 
-@pytest.mark.parametrize("seed", [9, 21])
-def test_the_programme_finds_the_best_route_of_its_band(seed: int) -> None:
-    """Every route of a 5-node band over 6 points enumerated (15625): the programme's route
-    is the cheapest by the objective written here."""
-    task, s = panel_piece(seed, 6, 1)
+@pytest.mark.parametrize(("seed", "loss_cost", "reach", "n", "h"),
+                         [(21, corners.SPEED_LOSS_COST, corners.REACH, 6, 2),
+                          (9, 100.0, None, 9, 1)])
+def test_the_programme_finds_the_best_route_of_its_band(seed: int, loss_cost: float,
+                                                        reach: int | None, n: int, h: int
+                                                        ) -> None:
+    """Every route of a (2 h + 1)-node band over n points enumerated: the programme's route
+    is the cheapest by the objective written here (at the default price of the speed lost
+    and reach, and at 100 times the price free everywhere, where the route must leave the
+    given one)."""
+    task, s = panel_piece(seed, n, 1)
     phi, cfx = _jagged(task, s, seed)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     dt = ds / 1.0                                               # v1000
@@ -111,21 +135,28 @@ def test_the_programme_finds_the_best_route_of_its_band(seed: int) -> None:
     d0 = np.abs(reference._joint_diff(np.diff(q0, axis=0)))
     cap = float(np.median(np.linalg.norm(d0, axis=1) / dt))
     allow = np.quantile(d0, 0.6, axis=0)[None, :].repeat(d0.shape[0], axis=0)
-    step, half = math.radians(1.0), math.radians(2.0)
-    got = corners.corner_route(task, s, phi, cfx, dt, MARGIN, np.ones(6),
+    if reach is None:
+        # Looser rules: room to leave the given route.
+        cap, allow = 4 * cap, 2 * np.max(d0, axis=0)[None, :].repeat(d0.shape[0], axis=0)
+    step, half = math.radians(1.0), math.radians(float(h))
+    got = corners.corner_route(task, s, phi, cfx, dt, MARGIN, np.ones(n),
                                reference.corner_rules(task, MARGIN), cap, allow,
-                               step=step, half_width=half)
-    offs = step * np.arange(-2, 3)
-    routes = np.array(list(itertools.product(range(5), repeat=6)))
-    costs = _objectives(task, s, phi, offs, cfx, dt, cap, allow, routes)
+                               step=step, half_width=half, loss_cost=loss_cost, reach=reach)
+    offs = step * np.arange(-h, h + 1)
+    routes = np.array(list(itertools.product(range(2 * h + 1), repeat=n)))
+    costs = _objectives(task, s, phi, offs, cfx, dt, cap, allow, routes, loss_cost, reach)
     best = int(np.argmin(costs))
     assert math.isfinite(costs[best])
-    pick = np.rint((got - phi) / step).astype(np.int64) + 2
+    pick = np.rint((got - phi) / step).astype(np.int64) + h
     np.testing.assert_allclose(got, phi + offs[pick], atol=1e-12)
-    mine = _objectives(task, s, phi, offs, cfx, dt, cap, allow, pick[None, :])[0]
+    mine = _objectives(task, s, phi, offs, cfx, dt, cap, allow, pick[None, :],
+                       loss_cost, reach)[0]
     assert mine == pytest.approx(costs[best], rel=1e-7, abs=1e-7)
-    # Not the given route: the noise leaves corners the band can soften.
-    assert costs[best] < costs[np.flatnonzero(np.all(routes == 2, axis=1))[0]]
+    given = costs[np.flatnonzero(np.all(routes == h, axis=1))[0]]
+    assert costs[best] <= given
+    if loss_cost > corners.SPEED_LOSS_COST:
+        # Not the given route: the noise leaves corners the band can soften.
+        assert costs[best] < given
 
 
 @pytest.mark.parametrize("seed", [9, 21])

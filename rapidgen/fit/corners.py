@@ -51,6 +51,15 @@ FloatArray = NDArray[np.float64]
 #: worst target fell from 0.970 to 0.967 of the optimum's; at 1 it stays at 0.970 and the
 #: speed misses it fixes at 100 stay fixed except panel 3021 at v1000.
 SPEED_LOSS_COST = 1.0
+#: Points each way of a corner or step the controller slows for on the given route where the
+#: route may leave it: a corner is three points, and relieving it moves its neighbours'
+#: corners, so two. Measured (issue 20, fifth round): leaving it everywhere (None) relieved
+#: more (panels 36, 3013, 4022 held v1000 as the best baseline does, 36 v500 too), but
+#: re-chose routes the controller holds on the finer grid for W: panel 25's worst target fell
+#: from 0.973 to 0.967 of the optimum's, and ``rapidgen optimize --online`` of
+#: examples/own_path/SidePanel.mod was refused (its stop ramp 1.48 mm below 95 % against
+#: the input's 1.40).
+REACH: int | None = 2
 #: Steps of the path whose edges are computed at once (bounds the memory on a long path).
 BLOCK = 128
 
@@ -111,7 +120,7 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
                  cap: float | None = None, allow: FloatArray | None = None, *,
                  step: float = refine.REFINE_STEP,
                  half_width: float = refine.REFINE_HALF_WIDTH,
-                 loss_cost: float = SPEED_LOSS_COST) -> FloatArray:
+                 loss_cost: float = SPEED_LOSS_COST, reach: int | None = REACH) -> FloatArray:
     """The route phi[N] (rad, continuous) on branch cfx through s[N, 5] (m, rad) chosen again
     within +-``half_width`` (rad) of ``phi`` on a grid of ``step`` (rad) with the controller's
     corners in view (module docstring). ``dt[N - 1]`` (s): the time between neighbours at the
@@ -119,7 +128,9 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
     arc-length weights; ``rules``: the node cost, the pricing speeds, the U budget and the
     zone (:class:`CornerRules`); ``cap`` (rad/s) the joint-speed-norm cap; ``allow[N - 1, 6]``
     (rad) the per-axis motion allowance (both: not above them unless ``phi``'s step was);
-    ``loss_cost``: the price of the speed lost (:data:`SPEED_LOSS_COST`)."""
+    ``loss_cost``: the price of the speed lost (:data:`SPEED_LOSS_COST`); ``reach``: how many
+    points each way of a corner or step the controller slows for on the given route the
+    route may leave it (None: everywhere, :data:`REACH`)."""
     s = np.asarray(s, dtype=float)
     phi = np.asarray(phi, dtype=float)
     n = s.shape[0]
@@ -147,18 +158,18 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
     r = np.minimum(radius, 0.5 * np.minimum(seg[:-1], seg[1:]))
     v = np.maximum(seg / dt, 1e-9)
     window = np.maximum(r / v[:-1] + r / v[1:], 1e-6)        # [N - 2] at the programmed speed
-    # Only where the controller slows on the given route (a corner or a step priced above 0,
-    # may the route leave it: a corner is three points and its relief moves the
-    # neighbours' corners too, so two points each way. Elsewhere the given route stays.
+    # Only where the controller slows on the given route (a corner or a step priced above 0)
+    # and ``reach`` points each way may the route leave it (None: everywhere).
     c_loss, s_loss = route_speed_loss(task, s, q_in, dt, rules)
     hot = np.zeros(n, dtype=bool)
     hot[1:-1] |= c_loss > 0
     hot[:-1] |= s_loss > 0
     hot[1:] |= s_loss > 0
-    for _ in range(2):
-        hot[1:] |= hot[:-1].copy()
-        hot[:-1] |= hot[1:].copy()
-    node[~hot] = np.where(np.arange(G)[None, :] == c0, node[~hot], np.inf)
+    if reach is not None:
+        for _ in range(reach):
+            hot[1:] |= hot[:-1].copy()
+            hot[:-1] |= hot[1:].copy()
+        node[~hot] = np.where(np.arange(G)[None, :] == c0, node[~hot], np.inf)
 
     dq_in = np.abs(jd(np.diff(q_in, axis=0)))       # [N - 1, 6]
     rate_in = np.linalg.norm(dq_in, axis=-1) / dt

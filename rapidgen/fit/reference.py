@@ -614,7 +614,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     keeps every axis within the margin and no step above the cap, and, with ``ease``, chosen
     again in a narrow band about that with the controller's corners in view (a programme over
     pairs of nodes pricing the speed the controller loses at each z10 corner, step and ramp,
-    :func:`rapidgen.fit.corners.corner_route`). ``base_q[N, 6]`` (rad): the best feasible
+    :func:`rapidgen.fit.corners.corner_route`) and its corners eased (:func:`ease_corners`).
+    ``base_q[N, 6]`` (rad): the best feasible
     baseline's joints at the points; a step on which an axis moves more than the controller
     allows at EASE_SPEED_FACTOR times the programmed speed, or ramps from or to standstill
     slower than the TCP's own ramp, and more than the baseline does there
@@ -879,11 +880,16 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, keep)
     if ease:
         # The route chosen again about the smoothed one with the controller's corners in
-        # view (rapidgen.fit.corners), at the programmed speed and EASE_SPEED_FACTOR times it.
+        # view (rapidgen.fit.corners), at the programmed speed and EASE_SPEED_FACTOR times it,
+        # then eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
+        # takes at v1000 needs a quarter of the joint velocity change it takes at v500.
         from rapidgen.fit import corners
 
         phi = corners.corner_route(task, s, phi, cfx, dt, margin, w,
                                    corner_rules(task, margin), qdot_cap, keep)
+        f = EASE_SPEED_FACTOR
+        phi = ease_corners(task, s, phi, cfx, margin, dt / f,
+                           None if qdot_cap is None else f * qdot_cap, allow=keep)
     W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
     over_cap, _ = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)
@@ -1171,9 +1177,7 @@ def corner_rules(task: Task, margin: float) -> Any:
 def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float,
                  dt: FloatArray, cap: float | None = None, radius: float = ZONE_RADIUS,
                  rounds: int = EASE_ROUNDS, allow: FloatArray | None = None) -> FloatArray:
-    """(A local repair, no longer called by :func:`path_reference`, which chooses the route
-    with its corners in view instead: :func:`rapidgen.fit.corners.corner_route`.)
-    The route phi[N] (rad) on branch cfx with its corners eased where the controller would
+    """The route phi[N] (rad) on branch cfx with its corners eased where the controller would
     slow down for them: where a corner's joint acceleration (:func:`corner_accelerations`, at
     the programmed speed) exceeds an axis's (the controller's limits as
     :class:`rapidgen.controller.motion.Limits` applies them), phi there moves half way towards its
