@@ -883,13 +883,16 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         # view (rapidgen.fit.corners), at the programmed speed and EASE_SPEED_FACTOR times it,
         # then eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
         # takes at v1000 needs a quarter of the joint velocity change it takes at v500.
+        # Both within one EASE_U_COST of the smoothed route's U at every point.
         from rapidgen.fit import corners
 
+        U_smooth = task.manipulability(np.nan_to_num(task.ik(s, phi, cfx)))
         phi = corners.corner_route(task, s, phi, cfx, dt, margin, w,
                                    corner_rules(task, margin), qdot_cap, keep)
         f = EASE_SPEED_FACTOR
         phi = ease_corners(task, s, phi, cfx, margin, dt / f,
-                           None if qdot_cap is None else f * qdot_cap, allow=keep)
+                           None if qdot_cap is None else f * qdot_cap, allow=keep,
+                           U_ref=U_smooth)
     W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
     over_cap, _ = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)
@@ -1176,7 +1179,8 @@ def corner_rules(task: Task, margin: float) -> Any:
 
 def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float,
                  dt: FloatArray, cap: float | None = None, radius: float = ZONE_RADIUS,
-                 rounds: int = EASE_ROUNDS, allow: FloatArray | None = None) -> FloatArray:
+                 rounds: int = EASE_ROUNDS, allow: FloatArray | None = None,
+                 U_ref: FloatArray | None = None) -> FloatArray:
     """The route phi[N] (rad) on branch cfx with its corners eased where the controller would
     slow down for them: where a corner's joint acceleration (:func:`corner_accelerations`, at
     the programmed speed) exceeds an axis's (the controller's limits as
@@ -1184,7 +1188,8 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
     neighbours' mean, a few rounds, each change kept only where it lowers that excess, keeps
     U at that point within ``EASE_U_COST`` of the route's as given, keeps
     every axis ``margin`` (rad) inside its range and, given ``cap`` (rad/s), no step's joint
-    speed norm above the cap unless it was before; given ``allow[N - 1, 6]`` (rad,
+    speed norm above the cap unless it was before (``U_ref[N]``: the U that budget is taken
+    from, default the route's as given); given ``allow[N - 1, 6]`` (rad,
     :func:`motion_allowance`), no axis's step above its allowance unless it was before. Every
     corner is eased towards the controller's own limits, also where the best baseline's
     corner is as hard (measured: relaxing the rule to the baseline's corner there made panel
@@ -1206,7 +1211,8 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
 
     out = np.asarray(phi, dtype=float).copy()
     q = task.ik(s, out, cfx)
-    U_floor = (1.0 - EASE_U_COST) * task.manipulability(np.nan_to_num(q))
+    U_floor = (1.0 - EASE_U_COST) * (task.manipulability(np.nan_to_num(q)) if U_ref is None
+                                     else np.asarray(U_ref, dtype=float))
     ex = excess(q)
     for _ in range(rounds):
         bad = np.flatnonzero(ex > 0)
