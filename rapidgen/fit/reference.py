@@ -611,8 +611,11 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     about it (:mod:`rapidgen.fit.refine`, the same rules; the coarse pass lets the cap take its
     grid slack for that, the refinement keeps the cap strictly) and the best refined total
     wins. It is then smoothed with a Gaussian of ``smooth_length`` (m) of arc length where that
-    keeps every axis within the margin and no step above the cap. ``base_q[N, 6]`` (rad): the
-    best feasible
+    keeps every axis within the margin and no step above the cap, and, with ``ease``, chosen
+    again in a narrow band about that with the controller's corners in view (a programme over
+    pairs of nodes pricing the speed the controller loses at each z10 corner, step and ramp,
+    :func:`rapidgen.fit.corners.corner_route`) and its corners eased (:func:`ease_corners`).
+    ``base_q[N, 6]`` (rad): the best feasible
     baseline's joints at the points; a step on which an axis moves more than the controller
     allows at EASE_SPEED_FACTOR times the programmed speed, or ramps from or to standstill
     slower than the TCP's own ramp, and more than the baseline does there
@@ -877,12 +880,20 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     keep = speeds if rule is None else np.minimum(rule, speeds)
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, keep)
     if ease:
-        # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
+        # The route chosen again about the smoothed one with the controller's corners in
+        # view (rapidgen.fit.corners), at the programmed speed and EASE_SPEED_FACTOR times it,
+        # then eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
         # takes at v1000 needs a quarter of the joint velocity change it takes at v500.
+        # Both within one EASE_U_COST of the smoothed route's U at every point.
+        from rapidgen.fit import corners
+
+        U_smooth = task.manipulability(np.nan_to_num(task.ik(s, phi, cfx)))
+        phi = corners.corner_route(task, s, phi, cfx, dt, margin, w,
+                                   corner_rules(task, margin), qdot_cap, keep)
         f = EASE_SPEED_FACTOR
         phi = ease_corners(task, s, phi, cfx, margin, dt / f,
-                           None if qdot_cap is None else f * qdot_cap,
-                           allow=keep)
+                           None if qdot_cap is None else f * qdot_cap, allow=keep,
+                           U_ref=U_smooth)
     W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
     over_cap, _ = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)
@@ -1153,9 +1164,24 @@ def corner_accelerations(s: FloatArray, q: FloatArray, dt: FloatArray,
     return np.asarray((vel[1:] - vel[:-1]) / window[:, None], dtype=float)
 
 
+def corner_rules(task: Task, margin: float) -> Any:
+    """The rules of :func:`rapidgen.fit.corners.corner_route` as the path reference keeps
+    them: its node cost (-log W, ``margin`` rad), its joint differences, the slowdown priced at
+    the programmed speed and EASE_SPEED_FACTOR times it, U within EASE_U_COST at every point,
+    the z10 zone, the controller's share of the limits."""
+    from rapidgen.fit import corners
+
+    return corners.CornerRules(
+        node_cost=lambda q: np.asarray(_node_cost(task, q, margin)[0], dtype=float),
+        joint_diff=lambda d: np.asarray(_joint_diff(d), dtype=float),
+        factors=(1.0, EASE_SPEED_FACTOR), u_cost=EASE_U_COST, radius=ZONE_RADIUS,
+        limit_share=CONTROLLER_LIMIT_SHARE)
+
+
 def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float,
                  dt: FloatArray, cap: float | None = None, radius: float = ZONE_RADIUS,
-                 rounds: int = EASE_ROUNDS, allow: FloatArray | None = None) -> FloatArray:
+                 rounds: int = EASE_ROUNDS, allow: FloatArray | None = None,
+                 U_ref: FloatArray | None = None) -> FloatArray:
     """The route phi[N] (rad) on branch cfx with its corners eased where the controller would
     slow down for them: where a corner's joint acceleration (:func:`corner_accelerations`, at
     the programmed speed) exceeds an axis's (the controller's limits as
@@ -1163,7 +1189,8 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
     neighbours' mean, a few rounds, each change kept only where it lowers that excess, keeps
     U at that point within ``EASE_U_COST`` of the route's as given, keeps
     every axis ``margin`` (rad) inside its range and, given ``cap`` (rad/s), no step's joint
-    speed norm above the cap unless it was before; given ``allow[N - 1, 6]`` (rad,
+    speed norm above the cap unless it was before (``U_ref[N]``: the U that budget is taken
+    from, default the route's as given); given ``allow[N - 1, 6]`` (rad,
     :func:`motion_allowance`), no axis's step above its allowance unless it was before. Every
     corner is eased towards the controller's own limits, also where the best baseline's
     corner is as hard (measured: relaxing the rule to the baseline's corner there made panel
@@ -1185,7 +1212,8 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
 
     out = np.asarray(phi, dtype=float).copy()
     q = task.ik(s, out, cfx)
-    U_floor = (1.0 - EASE_U_COST) * task.manipulability(np.nan_to_num(q))
+    U_floor = (1.0 - EASE_U_COST) * (task.manipulability(np.nan_to_num(q)) if U_ref is None
+                                     else np.asarray(U_ref, dtype=float))
     ex = excess(q)
     for _ in range(rounds):
         bad = np.flatnonzero(ex > 0)
