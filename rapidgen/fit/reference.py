@@ -285,14 +285,13 @@ def track_phi(task: Task, s: FloatArray, phi_start: FloatArray, cfx: int,
 #: Grid of the path reference: 180 nodes, 2 deg.
 PATH_GRID = 180
 #: Step (rad) of the refinement pass about the 2-deg route (rapidgen.fit.refine), None: off.
-#: Off by default (issue 20, third round, measured with the motion rule of
-#: :func:`motion_allowance`): the 0.5-deg refinement lifted the worst target against the
-#: brute-force optimum on panels 25 and 36 (0.946 -> 0.981, 0.942 -> 0.973), but with the motion
-#: rule on, those panels pass without it, while it made seeded panel 37 slower at v1000 (36 %
-#: of the path below 95 % against 31 % unrefined and the constant's 33 %: its finer route keeps
-#: the per-step rule but passes harder corners) and cost 0.4-1.4 s CPU per fit. ``fit`` keeps
-#: the plain 2-deg route; the pass stays available (``refine_step``) and is tested.
-DEFAULT_REFINE_STEP: float | None = None
+#: The pass opens its band only where the coarse route's rules hold it off W's maximum
+#: (refine.held_points: the cap or an axis speed binds; issue 20, fifth round: seeded panels
+#: 3017 and 4016, worst target against the brute-force optimum 0.960 and 0.925 with the plain
+#: 2-deg route). Refined everywhere (the third round) it made seeded panel 37 slower at v1000
+#: (36 % of the path below 95 % against 31 % unrefined: its finer route passes other corners
+#: where no rule binds) and cost 0.4-1.4 s CPU per fit.
+DEFAULT_REFINE_STEP: float | None = refine.REFINE_STEP
 #: Nodes closer than this (rad) to an axis range end are excluded from the reference: the
 #: default axis margin, the one the samples, the fit's verification and the program keep too
 #: (``rapidgen fit --margin`` sets another for all of them).
@@ -627,7 +626,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     from rapidgen.fit import ladder
 
     if _cap_slack is None:
-        _cap_slack = bool(refine_step) and qdot_cap is not None
+        _cap_slack = False
     s = np.asarray(s, dtype=float)
     n = s.shape[0]
     dt = np.asarray(dt, dtype=float).reshape(-1)
@@ -811,9 +810,15 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         raise _with_largest_margin(exc, task, s, dt, n_grid, margin, qdot_cap, branches)
     grid_phi = phis[res.index[b, 0]] + step * np.cumsum(res.steps[b])
     cfx = int(branches[b])
+    fine: NDArray[np.bool_] | None = None   # the points the winner was refined at
     if refine_step:
-        # Every branch with a coarse route is refined, and the best total wins: a finer grid
-        # can change which branch is best.
+        # Every branch with a coarse route is refined where its rules hold it off W's maximum
+        # (refine.held_points: the cap or an axis speed binds, and the 2-deg nodes cannot
+        # follow the route the rule allows), and the best total wins: a finer grid can change
+        # which branch is best. Elsewhere the route stays the coarse one: a route the rules
+        # leave free is at the grid node nearest W's maximum already, and a finer route there
+        # gains little U but passes other corners (seeded panel 37 at v1000, refined
+        # everywhere: 36 % of the path below 95 % against 31 % unrefined).
         def route(r: ladder.LadderResult, k: int) -> FloatArray:
             return np.asarray(phis[r.index[k, 0]] + step * np.cumsum(r.steps[k]), dtype=float)
 
@@ -822,49 +827,24 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                            allow=fast_allow.astype(float) if fast_kept and stage < 2 else None,
                            speeds=relax or 1.0)
 
-        def refined(r: ladder.LadderResult, k: int) -> tuple[FloatArray, float] | None:
-            return refine.refine_route(task, s, route(r, k), int(branches[k]), *rules,
-                                       step=refine_step, tie_unit=step, margin_between=margin)
-
-        # (total, route, cfx, its grid step) of every branch that has a route. A refined
-        # route costs no more than its coarse one under the same rules (the coarse route is
-        # in the band); more means the coarse route leaned on the cap's slack, which the
-        # refinement does not give. The coarse routes count only where no branch refines.
-        cands: list[tuple[float, FloatArray, int, float]] = []
-        coarse_cands: list[tuple[float, FloatArray, int, float]] = []
-        failed: list[int] = []
+        # (total, route, cfx) of every branch that has a route: the refined one where its
+        # windows have a route (it keeps the coarse pass's rules, on the finer grid, and its
+        # moves inside the margin half way), else the coarse one.
+        cands: list[tuple[float, FloatArray, int, NDArray[np.bool_] | None]] = []
         for k in range(len(branches)):
             t_k = float(res.total[k])
             if not math.isfinite(t_k):
                 continue
-            got = refined(res, k)
-            if got is not None:
-                cands.append((got[1], got[0], int(branches[k]), refine_step))
-            if _cap_slack and (got is None or got[1] > t_k * (1 + 1e-9) + 1e-9):
-                failed.append(k)
-            else:
-                coarse_cands.append((t_k, route(res, k), int(branches[k]), step))
-        if failed:
-            # Those branches' coarse pass again with the cap kept strictly (its slack let
-            # the coarse route run above the cap), and refined.
-            sub = tuple(branches[k] for k in failed)
-            strict, _ = run(1 if relax else stage, qdot_cap if stage < 2 else None, widen,
-                            sub, cap_slack=False, fast=fast_kept and stage < 2, speeds=relax)
-            for j, k in enumerate(failed):
-                if not math.isfinite(float(strict.total[j])):
-                    continue
-                coarse = np.asarray(phis[strict.index[j, 0]] + step * np.cumsum(
-                    strict.steps[j]), dtype=float)
-                coarse_cands.append((float(strict.total[j]), coarse, int(branches[k]), step))
-                got = refine.refine_route(task, s, coarse, int(branches[k]), *rules,
-                                          step=refine_step, tie_unit=step,
-                                          margin_between=margin)
-                if got is not None:
-                    cands.append((got[1], got[0], int(branches[k]), refine_step))
-        cands = cands or coarse_cands
+            coarse, cf = route(res, k), int(branches[k])
+            held = refine.held_points(task, s, coarse, cf, rules[0], step)
+            got = (refine.refine_route(task, s, coarse, cf, *rules, step=refine_step,
+                                       tie_unit=step, margin_between=margin,
+                                       open_points=refine.windows(held))
+                   if held.any() else None)
+            cands.append((t_k, coarse, cf, None) if got is None
+                         else (got[1], got[0], cf, refine.windows(held)))
         if cands:
-            # The rules (and their slack, _route_excess below) are the coarse grid's.
-            _, grid_phi, cfx, _ = min(cands, key=lambda c: c[0])
+            _, grid_phi, cfx, fine = min(cands, key=lambda c: c[0])
     rule = fast_allow.astype(float) if fast_kept else None
     # With the axis speeds relaxed, the smoothing and the easing keep the relaxed speeds (the
     # grid route's own steps stay allowed): unchecked, smoothing the route of seeded panel 46
@@ -874,7 +854,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # route turned axes 1.30x their speeds at 22 steps, where the grid route kept 1.11x.
     speeds = np.asarray(qd[None, :] * (relax or 1.0) * dt[:, None], dtype=float)
     keep = speeds if rule is None else np.minimum(rule, speeds)
-    phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, keep)
+    phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, keep,
+                        fine=fine)
     if ease:
         # Eased for EASE_SPEED_FACTOR times the programmed speed: a corner the controller
         # takes at v1000 needs a quarter of the joint velocity change it takes at v500.
@@ -1082,12 +1063,15 @@ def _route_excess(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Floa
 
 def _smooth_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float,
                   length: float, dt: FloatArray | None = None, cap: float | None = None,
-                  allow: FloatArray | None = None) -> FloatArray:
+                  allow: FloatArray | None = None, fine: NDArray[np.bool_] | None = None
+                  ) -> FloatArray:
     """The grid route phi[N] (rad) smoothed along arc length (Gaussian of ``length`` m), kept
     only where every axis stays in margin and, given ``cap`` (rad/s) and ``dt[N - 1]`` (s),
     where no step's joint speed norm rises above the cap unless the grid route's did, and,
     given ``allow[N - 1, 6]`` (rad, :func:`motion_allowance`), no axis's step above its
-    allowance unless the grid route's was."""
+    allowance unless the grid route's was. ``fine[N]``: the points the route was refined at
+    (:mod:`rapidgen.fit.refine`); there the smoothed phi is kept only where U stays within
+    ``EASE_U_COST`` of the grid route's."""
     from scipy.ndimage import gaussian_filter1d
 
     from rapidgen.robot import kinematics
@@ -1103,6 +1087,14 @@ def _smooth_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: 
     smooth = np.asarray(gaussian_filter1d(phi, sigma, mode="nearest"), dtype=float)
     q = task.ik(s, smooth, cfx)
     ok = kinematics.within_limits(task.robot, q, margin)
+    if fine is not None and np.any(fine):
+        # The refined stretches follow a rule's bound on the 0.5-deg grid, where U can fall
+        # steeply with phi (seeded panel 4016, target 88: the refined route at 0.998 of the
+        # brute-force optimum, smoothed 0.964): the smoothing, made for the 2-deg staircase,
+        # may cost there no more of U than the corner easing may.
+        U_grid = task.manipulability(np.nan_to_num(task.ik(s, phi, cfx)))
+        U_smooth = task.manipulability(np.nan_to_num(q))
+        ok &= ~np.asarray(fine, dtype=bool) | (U_smooth >= (1.0 - EASE_U_COST) * U_grid)
     out = np.where(ok, smooth, phi)
     if (cap is None and allow is None) or dt is None:
         return out

@@ -31,6 +31,10 @@ REFINE_STEP = math.radians(0.5)
 #: Half width (rad) of the band about the coarse route: two coarse grid steps each way, so
 #: that the fine route can leave the coarse one by more than the coarse grid's resolution.
 REFINE_HALF_WIDTH = math.radians(4.0)
+#: Points either side of a held point (:func:`held_points`) where the band opens too: as many
+#: as the fine route needs to come back from the band's edge to the coarse route at one fine
+#: step per point (the slowest turn of phi the fine grid has).
+REFINE_PAD = round(REFINE_HALF_WIDTH / REFINE_STEP)
 
 
 #: ``node_cost(q[N, G, 6])`` -> cost[N, G]: a band's node costs (inf: excluded).
@@ -44,7 +48,8 @@ StepCost = Callable[[FloatArray, FloatArray, FloatArray], NDArray[np.generic]]
 def refine_route(task: Task, s: FloatArray, phi_coarse: FloatArray, cfx: int,
                  node_cost: NodeCost, step_cost: StepCost, step: float = REFINE_STEP,
                  half_width: float = REFINE_HALF_WIDTH, tie_unit: float = REFINE_STEP,
-                 margin_between: float = 0.0) -> tuple[FloatArray, float] | None:
+                 margin_between: float = 0.0, open_points: NDArray[np.bool_] | None = None
+                 ) -> tuple[FloatArray, float] | None:
     """The cheapest route phi[N] (rad) on branch cfx through s[N, 5] within +-``half_width``
     (rad) of ``phi_coarse[N]`` (rad, continuous) on a grid of ``step`` (rad), and its total
     cost; None when no route of the band keeps the rules.
@@ -54,7 +59,9 @@ def refine_route(task: Task, s: FloatArray, phi_coarse: FloatArray, cfx: int,
     cost the one that turns less, at 1e-6 per ``tie_unit`` of phi moved (the coarse ladder's
     tie rule: pass its grid step so that the totals compare). A step whose pose half way
     (s and phi interpolated linearly) puts an axis within ``margin_between`` (rad) of its
-    range end is not allowed.
+    range end is not allowed. ``open_points[N]``: where the band is open (None: everywhere);
+    elsewhere the route keeps ``phi_coarse`` (its one node; IK only there and at its two fine
+    neighbours, for the step motion the rules' slack is a share of).
     """
     s = np.asarray(s, dtype=float)
     n = s.shape[0]
@@ -62,8 +69,19 @@ def refine_route(task: Task, s: FloatArray, phi_coarse: FloatArray, cfx: int,
     offs = step * np.arange(-h, h + 1)                       # [G] phi offsets of the band
     G = offs.size
     phi = np.asarray(phi_coarse, dtype=float)[:, None] + offs[None, :]   # [N, G]
-    q = task.ik(s[:, None, :], phi, cfx)                                 # [N, G, 6]
+    if open_points is None:
+        is_open = np.ones(n, dtype=bool)
+    else:
+        is_open = np.asarray(open_points, dtype=bool).reshape(n)
+    q = np.full((n, G, 6), np.nan)                                       # [N, G, 6]
+    q[is_open] = task.ik(s[is_open][:, None, :], phi[is_open], cfx)
+    shut = ~is_open
+    if np.any(shut):
+        mid = slice(h - 1, h + 2)
+        q[shut, mid] = task.ik(s[shut][:, None, :], phi[shut, mid], cfx)
     cost = np.asarray(node_cost(q), dtype=float)
+    # A closed point keeps its one node: its two neighbours were only for the step motion.
+    cost[np.ix_(shut, np.flatnonzero(np.arange(G) != h))] = np.inf
     if not np.all(np.isfinite(cost).any(axis=1)):
         return None
     # One step of this grid's joint motion at each node (the larger of its two sides): the
@@ -89,10 +107,14 @@ def refine_route(task: Task, s: FloatArray, phi_coarse: FloatArray, cfx: int,
     # The controller moves linearly between the points (position and rotation): half way,
     # where a route near a range end bulges furthest, every axis must still be in range
     # (a finer grid hugs the margin at the points more closely than the 2-deg one did).
+    # Only the edges between usable nodes are checked (the IK half way is most of the cost).
+    e[~np.isfinite(cost[:-1][:, src_c]) | ~np.isfinite(cost[1:])[:, :, None]] = np.inf
+    live = np.nonzero(np.isfinite(e))
     s_mid = 0.5 * (s[:-1] + s[1:])
     phi_mid = 0.5 * (phi[1:][:, :, None] + phi[:-1][:, src_c])          # [N-1, G, K]
-    q_mid = task.ik(s_mid[:, None, None, :], phi_mid, cfx)
-    e[~kinematics.within_limits(task.robot, q_mid, margin_between)] = np.inf
+    q_mid = task.ik(s_mid[live[0]], phi_mid[live], cfx)
+    e[tuple(a[~kinematics.within_limits(task.robot, q_mid, margin_between)]
+            for a in live)] = np.inf
     # The tie rule of the coarse ladder, on the phi actually moved.
     moved = np.abs(phi[1:][:, :, None] - phi[:-1][:, src_c])
     e = e + 1e-6 * moved / tie_unit
@@ -102,3 +124,32 @@ def refine_route(task: Task, s: FloatArray, phi_coarse: FloatArray, cfx: int,
     if not math.isfinite(total):
         return None
     return np.asarray(phi[np.arange(n), res.index[0]], dtype=float), total
+
+
+def held_points(task: Task, s: FloatArray, phi: FloatArray, cfx: int, node_cost: NodeCost,
+                step: float) -> NDArray[np.bool_]:
+    """Points of the route phi[N] (rad) on branch cfx through s[N, 5] that its rules hold off
+    W's nearest maximum: one of the nodes ``step`` (rad, the coarse grid's step) either side
+    costs less (``node_cost``, as :func:`refine_route` takes it). A route the rules leave free
+    sits on the grid node nearest a maximum (within half a step of it; W there is within the
+    grid's resolution of its maximum); one held by the cap or an axis speed does not."""
+    offs = step * np.arange(-1.0, 2.0)
+    q = task.ik(np.asarray(s, dtype=float)[:, None, :],
+                np.asarray(phi, dtype=float)[:, None] + offs[None, :], cfx)
+    c = np.asarray(node_cost(q), dtype=float)
+    with np.errstate(invalid="ignore"):
+        return np.asarray(np.fmin(c[:, 0], c[:, 2]) < c[:, 1] - 1e-9 * np.abs(c[:, 1]),
+                          dtype=bool)
+
+
+def windows(held: NDArray[np.bool_], pad: int = REFINE_PAD) -> NDArray[np.bool_]:
+    """The points ``pad`` or fewer points from a held point (:func:`held_points`): where the
+    band of :func:`refine_route` opens."""
+    held = np.asarray(held, dtype=bool)
+    if pad <= 0 or not held.any():
+        return held.copy()
+    n = held.size
+    c = np.concatenate([[0], np.cumsum(held.astype(np.int64))])
+    i = np.arange(n)
+    near = c[np.minimum(i + pad + 1, n)] - c[np.maximum(i - pad, 0)]
+    return np.asarray(near > 0, dtype=bool)
