@@ -461,7 +461,8 @@ def _step_motion(raw: NDArray[Any]) -> NDArray[Any]:
 
 def band_rules(task: Task, dt: FloatArray, margin: float, weights: FloatArray,
                qdot_cap: float | None, stage: int, slack_scale: float = 1.0,
-               allow: FloatArray | None = None, speeds: float = 1.0) -> tuple[Any, Any]:
+               allow: FloatArray | None = None, speeds: float = 1.0,
+               own: FloatArray | None = None) -> tuple[Any, Any]:
     """(node_cost, step_cost) of :func:`rapidgen.fit.refine.refine_route`: the node cost and
     the edge rule of :func:`path_reference` (``dt[N - 1]`` s, ``margin`` rad, ``weights[N]``
     the arc-length weights, ``qdot_cap`` rad/s, ``stage``), the cap kept strictly; the slack
@@ -469,7 +470,9 @@ def band_rules(task: Task, dt: FloatArray, margin: float, weights: FloatArray,
     over the band's: the refinement keeps the coarse pass's rule, so that no refined route
     costs more than the coarse one it refines). ``allow[N - 1, 6]`` (rad): the motion rule of
     :func:`motion_allowance` where the coarse pass kept it. ``speeds``: the factor the coarse
-    pass relaxed the axis speeds by (stage 2)."""
+    pass relaxed the axis speeds by (stage 2). ``own[N - 1, 6]`` (rad): the joint motion of
+    the coarse route's steps; a step that moves no axis more than the coarse route's step
+    there is allowed whatever the slack (the coarse pass allowed it), the cap kept strictly."""
     qd = np.asarray(task.robot.qd_max, dtype=float) * speeds
     d = np.asarray(dt, dtype=np.float32).reshape(-1)[:, None, None]
     al = (None if allow is None
@@ -479,10 +482,18 @@ def band_rules(task: Task, dt: FloatArray, margin: float, weights: FloatArray,
     def node_cost(q: FloatArray) -> FloatArray:
         return np.asarray(_node_cost(task, q, margin)[0] * w, dtype=float)
 
+    mine = (None if own is None
+            else np.asarray(own, dtype=np.float32)[:, None, None, :] * np.float32(1 + 1e-6))
+
     def step_cost(qa: FloatArray, qb: FloatArray, motion: FloatArray) -> NDArray[np.float32]:
         dq = _step_motion((qb - qa).astype(np.float32))
-        return edge_cost(dq, (SLACK * slack_scale * motion).astype(np.float32), d, qd,
+        cost = edge_cost(dq, (SLACK * slack_scale * motion).astype(np.float32), d, qd,
                          qdot_cap, stage, allow=al)
+        if mine is None:
+            return cost
+        free = np.full(dq.shape, np.inf, dtype=np.float32)
+        within = np.all(dq <= mine, axis=-1)
+        return np.where(within, edge_cost(dq, free, d, qd, qdot_cap, stage, allow=al), cost)
 
     return node_cost, step_cost
 
@@ -822,10 +833,17 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         def route(r: ladder.LadderResult, k: int) -> FloatArray:
             return np.asarray(phis[r.index[k, 0]] + step * np.cumsum(r.steps[k]), dtype=float)
 
-        rules = band_rules(task, dt, margin, w, qdot_cap, 1 if relax else stage,
-                           step / refine_step,
-                           allow=fast_allow.astype(float) if fast_kept and stage < 2 else None,
-                           speeds=relax or 1.0)
+        def rules_of(coarse: FloatArray, cf: int) -> tuple[Any, Any]:
+            # The rules' slack is the fine grid's own (SLACK of its step's motion, a quarter
+            # of the coarse grid's), beyond which no step moves an axis unless the coarse
+            # route's step there did: with the coarse grid's slack the fine route rode the
+            # slack's edge, axis 2 at 1.06-1.08x the controller's v1000 allowance over 7
+            # targets of seeded panel 37 (36 % of the path below 95 % at v1000, unrefined 31 %).
+            own = np.abs(_joint_diff(np.diff(task.ik(s, coarse, cf), axis=0)))
+            return band_rules(task, dt, margin, w, qdot_cap, 1 if relax else stage, 0.0,
+                              allow=(fast_allow.astype(float) if fast_kept and stage < 2
+                                     else None),
+                              speeds=relax or 1.0, own=own)
 
         # (total, route, cfx) of every branch that has a route: the refined one where its
         # windows have a route (it keeps the coarse pass's rules, on the finer grid, and its
@@ -836,6 +854,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             if not math.isfinite(t_k):
                 continue
             coarse, cf = route(res, k), int(branches[k])
+            rules = rules_of(coarse, cf)
             held = refine.held_points(task, s, coarse, cf, rules[0], step)
             got = (refine.refine_route(task, s, coarse, cf, *rules, step=refine_step,
                                        tie_unit=step, margin_between=margin,
