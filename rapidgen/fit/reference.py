@@ -618,9 +618,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     them is allowed up to a quarter turn per axis at a cost of ``SPEED_PENALTY`` times its
     excess. The route is exact on the grid (dynamic programming) and deterministic. Every
     branch's route is then refined on a ``refine_step`` grid (rad; None: not) in a narrow band
-    about it (:mod:`rapidgen.fit.refine`, the same rules; the coarse pass lets the cap take its
-    grid slack for that, the refinement keeps the cap strictly) and the best refined total
-    wins. It is then smoothed with a Gaussian of ``smooth_length`` (m) of arc length where that
+    about it where its rules hold it off W's maximum (:func:`rapidgen.fit.refine.held_points`
+    and the points near them; the same rules with the fine grid's slack, none, beyond the
+    coarse route's own steps; the cap strictly) and the best total wins. It is then smoothed with a Gaussian of ``smooth_length`` (m) of arc length where that
     keeps every axis within the margin and no step above the cap. ``base_q[N, 6]`` (rad): the
     best feasible
     baseline's joints at the points; a step on which an axis moves more than the controller
@@ -789,7 +789,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # panel 46 at 4x: axis 3 0.5 deg beyond its range end half way between two targets 32 deg
     # of phi apart, ERR_ROBLIMIT), every edge of that step whose move does is not allowed and
     # the route is computed again (at most MOVE_ROUNDS times).
-    stage, widen = 1, 1
+    stage = 1
     relax: float | None = None
     if not np.any(np.isfinite(res.total)):
         stage = 2
@@ -811,7 +811,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             if np.any(np.isfinite(res.total)):
                 break
         else:
-            res, widen, relax = run_live(n_grid), n_grid, None
+            res, relax = run_live(n_grid), None
     outcomes = _branch_outcomes(task, s, phis, margin, branches, res)
     b = int(np.argmin(res.total))
     if not math.isfinite(float(res.total[b])):
@@ -855,13 +855,13 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                 continue
             coarse, cf = route(res, k), int(branches[k])
             rules = rules_of(coarse, cf)
-            held = refine.held_points(task, s, coarse, cf, rules[0], step)
+            bound = refine.held_points(task, s, coarse, cf, rules[0], step)
             got = (refine.refine_route(task, s, coarse, cf, *rules, step=refine_step,
                                        tie_unit=step, margin_between=margin,
-                                       open_points=refine.windows(held))
-                   if held.any() else None)
+                                       open_points=refine.windows(bound))
+                   if bound.any() else None)
             cands.append((t_k, coarse, cf, None) if got is None
-                         else (got[1], got[0], cf, refine.windows(held)))
+                         else (got[1], got[0], cf, refine.windows(bound)))
         if cands:
             _, grid_phi, cfx, fine = min(cands, key=lambda c: c[0])
     rule = fast_allow.astype(float) if fast_kept else None
