@@ -623,7 +623,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     coarse route's own steps; the cap strictly) and the best total wins. It is then smoothed
     with a Gaussian of ``smooth_length`` (m) of arc length where that keeps every axis within
     the margin and no step above the cap (and, where refined, U within ``EASE_U_COST``).
-    ``base_q[N, 6]`` (rad): the best feasible baseline's joints at the points; a step on which an axis moves more than the controller
+    ``base_q[N, 6]`` (rad): the best feasible baseline's joints at the points; a step on
+    which an axis moves more than the controller
     allows at EASE_SPEED_FACTOR times the programmed speed, or ramps from or to standstill
     slower than the TCP's own ramp, and more than the baseline does there
     (:func:`motion_allowance`) plus ``FAST_SLACK`` of the grid's slack, is not allowed: the
