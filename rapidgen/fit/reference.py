@@ -823,6 +823,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     grid_phi = phis[res.index[b, 0]] + step * np.cumsum(res.steps[b])
     cfx = int(branches[b])
     fine: NDArray[np.bool_] | None = None   # the points the winner was refined at
+    coarse_phi = grid_phi                    # and its 2-deg route
     if refine_step:
         # Every branch with a coarse route is refined where its rules hold it off W's maximum
         # (refine.held_points: the cap or an axis speed binds, and the 2-deg nodes cannot
@@ -849,7 +850,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         # (total, route, cfx) of every branch that has a route: the refined one where its
         # windows have a route (it keeps the coarse pass's rules, on the finer grid, and its
         # moves inside the margin half way), else the coarse one.
-        cands: list[tuple[float, FloatArray, int, NDArray[np.bool_] | None]] = []
+        cands: list[tuple[float, FloatArray, int, NDArray[np.bool_] | None, FloatArray]] = []
         for k in range(len(branches)):
             t_k = float(res.total[k])
             if not math.isfinite(t_k):
@@ -857,14 +858,17 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             coarse, cf = route(res, k), int(branches[k])
             rules = rules_of(coarse, cf)
             bound = refine.held_points(task, s, coarse, cf, rules[0], step)
+            if bound.any():
+                bound &= _held_by(task, s, coarse, cf, rules[0], step, dt, qdot_cap,
+                                  qd * (relax or 1.0))
             got = (refine.refine_route(task, s, coarse, cf, *rules, step=refine_step,
                                        tie_unit=step, margin_between=margin,
                                        open_points=refine.windows(bound))
                    if bound.any() else None)
-            cands.append((t_k, coarse, cf, None) if got is None
-                         else (got[1], got[0], cf, refine.windows(bound)))
+            cands.append((t_k, coarse, cf, None, coarse) if got is None
+                         else (got[1], got[0], cf, refine.windows(bound), coarse))
         if cands:
-            _, grid_phi, cfx, fine = min(cands, key=lambda c: c[0])
+            _, grid_phi, cfx, fine, coarse_phi = min(cands, key=lambda c: c[0])
     rule = fast_allow.astype(float) if fast_kept else None
     # With the axis speeds relaxed, the smoothing and the easing keep the relaxed speeds (the
     # grid route's own steps stay allowed): unchecked, smoothing the route of seeded panel 46
@@ -874,6 +878,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # route turned axes 1.30x their speeds at 22 steps, where the grid route kept 1.11x.
     speeds = np.asarray(qd[None, :] * (relax or 1.0) * dt[:, None], dtype=float)
     keep = speeds if rule is None else np.minimum(rule, speeds)
+    if fine is not None and fine.any():
+        grid_phi, fine = _keep_corners(task, s, grid_phi, coarse_phi, fine, cfx, margin,
+                                       smooth_length, dt, qdot_cap, keep)
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, keep,
                         fine=fine)
     if ease:
@@ -905,6 +912,85 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                          branches=outcomes, speed_limited=speed_limited, qdot_cap=qdot_cap,
                          speed_note=note, fast_steps=fast_steps, steps=max(n - 1, 0),
                          speed_factor=None if speed_limited else relax)
+
+
+def _held_by(task: Task, s: FloatArray, phi: FloatArray, cfx: int, node_cost: Any,
+             step: float, dt: FloatArray, cap: float | None, qd: FloatArray
+             ) -> NDArray[np.bool_]:
+    """Per point of the grid route phi[N] (rad) on branch cfx: whether moving it alone to
+    its cheaper grid neighbour (``step`` rad either side, ``node_cost`` as the refinement's)
+    takes a step next to it above the joint-speed-norm cap (rad/s) or an axis above its speed
+    ``qd[6]`` (rad/s, no slack), ``dt[N - 1]`` (s) apart. A point the rules hold off W's
+    maximum (:func:`rapidgen.fit.refine.held_points`) is held by one of its two steps: by the
+    cap or an axis speed, or else by the controller's allowance of :func:`motion_allowance`
+    alone, where the refined route turns phi on the allowance's edge (seeded panel 37: 34 %
+    of the path below 95 % of v1000 against 31 % unrefined and the constant's 33 %)."""
+    n = s.shape[0]
+    offs = step * np.array([-1.0, 0.0, 1.0])
+    q3 = task.ik(s[:, None, :], phi[:, None] + offs[None, :], cfx)       # [N, 3, 6]
+    c = np.asarray(node_cost(q3), dtype=float)
+    side = np.where(c[:, 0] <= c[:, 2], 0, 2)
+    q = q3[:, 1]
+    moved = q3[np.arange(n), side]
+    out = np.zeros(n, dtype=bool)
+    for prev, nxt, d, lo in ((q[:-2], moved[1:-1], dt[:-1], 1), (moved[1:-1], q[2:], dt[1:], 1),
+                             (moved[:1], q[1:2], dt[:1], 0), (q[-2:-1], moved[-1:], dt[-1:],
+                                                              n - 1)):
+        dq = np.abs(_joint_diff(nxt - prev))
+        over = np.any(dq > qd[None, :] * d[:, None], axis=1)
+        if cap is not None:
+            over |= np.linalg.norm(dq, axis=1) > cap * d
+        out[lo:lo + over.size] |= np.nan_to_num(over, nan=True).astype(bool)
+    return out
+
+
+def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray,
+                  fine: NDArray[np.bool_], cfx: int, margin: float, length: float,
+                  dt: FloatArray, cap: float | None, keep: FloatArray
+                  ) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """The refined grid route phi[N] (rad) with each refined stretch (a run of ``fine[N]``)
+    put back to the ``coarse[N]`` route (rad) where, both smoothed as :func:`path_reference`
+    smooths them, its corners are harder in total: the controller's z10 blend at
+    EASE_SPEED_FACTOR times the programmed speed (``dt[N - 1]`` s at it), each corner's largest
+    axis acceleration beyond that axis's limit (:func:`corner_accelerations`). The refinement
+    is a programme over pairs of points and does not see corners; seeded panel 37, refined with
+    its corners unchecked: the reference 34.0 % of the path below 95 % of v1000 against 31.0 %
+    unrefined and the best constant's 33.2 % (a corner at target 23 at 1.6x axis 2's limit,
+    the constant's 1.2x). Returns (route, the stretches kept refined)."""
+    n = s.shape[0]
+    if n < 3:
+        return phi, fine
+    acc_max = np.asarray(task.robot.qdd_max, dtype=float) * CONTROLLER_LIMIT_SHARE
+    f = EASE_SPEED_FACTOR
+
+    def slowing(route: FloatArray, where: NDArray[np.bool_] | None
+                ) -> tuple[FloatArray, FloatArray]:
+        """Per point of the smoothed route: the share of the speed its corner costs,
+        1 - 1/sqrt(L) for a corner L times the limits (0 within them), and U (m^3)."""
+        sm = _smooth_route(task, s, route, cfx, margin, length, dt, cap, keep, fine=where)
+        q = task.ik(s, sm, cfx)
+        a = np.abs(corner_accelerations(s, q, dt / f)) / acc_max
+        L = np.ones(n)
+        L[1:-1] = np.maximum(np.nan_to_num(np.max(a, axis=1), nan=np.inf), 1.0)
+        return 1.0 - 1.0 / np.sqrt(L), task.manipulability(np.nan_to_num(q))
+
+    (slow_f, U_f), (slow_c, U_c) = slowing(phi, fine), slowing(coarse, None)
+    out, kept = phi.copy(), fine.copy()
+    # Each stretch where the refined route leaves the coarse one is judged on its own.
+    apart = fine & (np.abs(phi - coarse) > 1e-12)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], apart.astype(np.int64), [0]])))
+    for a, b in zip(edges[::2], edges[1::2], strict=True):
+        # The corners at the stretch's own points and at the point either side of it.
+        lo, hi = max(a - 1, 0), min(b + 1, n)
+        # Where the coarse route's corners cost the controller less speed, it is put back,
+        # unless that costs more of U at a point than the corner easing may (EASE_U_COST):
+        # the easing's own trade of U for corners (seeded panels 3017 and 4016: the refined
+        # stretch at the worst target gains 3 % and 7 % of U there).
+        if (float(np.sum(slow_f[lo:hi])) > float(np.sum(slow_c[lo:hi])) + 1e-9
+                and np.all(U_c[a:b] >= (1.0 - EASE_U_COST) * U_f[a:b])):
+            out[a:b] = coarse[a:b]
+            kept[a:b] = False
+    return out, kept
 
 
 def _moves_out(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float
