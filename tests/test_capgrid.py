@@ -140,11 +140,13 @@ def _fine_optimum(task: Task, s: np.ndarray, dt: np.ndarray, cfx: int, cap: floa
 
 def test_where_the_cap_binds_the_refined_route_reaches_the_fine_grids_optimum() -> None:
     """A cap at 80 % of the free route's peak joint speed norm holds the 2-deg route off W's
-    maximum; refined where it is held, the route keeps the cap and costs no more than the
-    optimum of the whole 0.5-deg grid under the same cap (the 2-deg route alone costs more).
-    The band reaches only routes within REFINE_HALF_WIDTH of the coarse one: where the cap
-    makes the 2-deg route take another family altogether, the refinement does not find the
-    fine grid's (benchmarks/README.md, fifth round)."""
+    maximum; refined where it is held (the windows, the rules path_reference gives the
+    refinement), the route keeps the cap and costs no more than the optimum of the whole
+    0.5-deg grid under the same cap (the 2-deg route alone costs more). The band reaches only
+    routes within REFINE_HALF_WIDTH of the coarse one: where the cap makes the 2-deg route
+    take another family altogether, the refinement does not find the fine grid's
+    (benchmarks/README.md, fifth round). path_reference itself keeps the cap and costs no
+    more than its 2-deg route (it puts back the stretches its corner and ramp rules refuse)."""
     task, s = panel_piece(2, 14, 2)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     dt = ds / 0.5
@@ -155,18 +157,29 @@ def test_where_the_cap_binds_the_refined_route_reaches_the_fine_grids_optimum() 
                                             axis=1) / dt))
     w = _weights(s)
 
-    def total(ref: reference.PathReference) -> float:
-        return float(np.sum(-np.log(ref.W) * w))
+    def total(phi: np.ndarray, cfx: int) -> float:
+        W = task.criterion_at(s, phi, cfx)[0]
+        return float(np.sum(-np.log(W) * w))
 
-    def rate(ref: reference.PathReference) -> np.ndarray:
-        q = task.ik(s, ref.grid_phi, ref.cfx)
+    def rate(phi: np.ndarray, cfx: int) -> np.ndarray:
+        q = task.ik(s, phi, cfx)
         return np.linalg.norm(reference._joint_diff(np.diff(q, axis=0)), axis=1) / dt
 
     coarse = reference.path_reference(task, s, dt, qdot_cap=cap, refine_step=None, ease=False,
                                       smooth_length=0.0)
-    fine = reference.path_reference(task, s, dt, qdot_cap=cap, ease=False, smooth_length=0.0)
-    assert fine.cfx == coarse.cfx
-    best = _fine_optimum(task, s, dt, fine.cfx, cap, math.radians(0.5))
-    assert np.all(rate(fine) <= cap * (1 + 1e-5))
-    assert total(coarse) > best + 1e-3
-    assert total(fine) <= best + 1e-9 * abs(best)
+    cf = coarse.cfx
+    own = np.abs(reference._joint_diff(np.diff(task.ik(s, coarse.grid_phi, cf), axis=0)))
+    rules = reference.band_rules(task, dt, MARGIN, w, cap, 1, 0.0, own=own)
+    held = refine.held_points(task, s, coarse.grid_phi, cf, rules[0], math.radians(2.0))
+    assert held.any()
+    got = refine.refine_route(task, s, coarse.grid_phi, cf, *rules, step=math.radians(0.5),
+                              tie_unit=math.radians(2.0), margin_between=MARGIN,
+                              open_points=refine.windows(held))
+    assert got is not None
+    best = _fine_optimum(task, s, dt, cf, cap, math.radians(0.5))
+    assert np.all(rate(got[0], cf) <= cap * (1 + 1e-5))
+    assert total(coarse.grid_phi, cf) > best + 1e-3
+    assert total(got[0], cf) <= best + 1e-9 * abs(best)
+    ref = reference.path_reference(task, s, dt, qdot_cap=cap, ease=False, smooth_length=0.0)
+    assert np.all(rate(ref.grid_phi, ref.cfx) <= cap * (1 + 1e-5))
+    assert total(ref.grid_phi, ref.cfx) <= total(coarse.grid_phi, cf) + 1e-9

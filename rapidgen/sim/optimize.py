@@ -73,6 +73,11 @@ FloatArray = NDArray[np.float64]
 
 #: The output's cycle time may be at most this factor of the input's.
 MAX_CYCLE_RATIO = 1.01
+#: Two shares of the painting path below 95 % of the speed closer than this count as equal:
+#: far below one sample of the controller log (2 mm at 500 mm/s, 0.2 % of a 1 m path), as
+#: benchmarks/random_panels.py's SLOW_RESOLUTION (the example side panel with the reference
+#: refined where the cap holds it: 0.2613 % against 0.2596 %, 0.018 mm of its 1.09 m).
+SLOW_SHARE_RESOLUTION = 1e-4
 #: Rounds of "make the output, run it, compare" before optimize gives the program back as it was.
 MAX_ROUNDS = 12
 
@@ -655,7 +660,7 @@ def _problems(run_in: ProgramRun, run_out: ProgramRun, uses: list[Use],
     painting = [u.motion for u in uses if not u.start]
     h_in, len_in = slow_share(run_in, painting)
     h_out, len_out = slow_share(run_out, painting)
-    if h_out > h_in + 1e-9:
+    if h_out > h_in + SLOW_SHARE_RESOLUTION:
         # The rule is the painting path's (issue 18); the strokes whose slow length grew the
         # most, until they make up the excess, take less: the others keep their gain.
         excess = h_out * len_out - h_in * len_in
