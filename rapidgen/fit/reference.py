@@ -824,7 +824,6 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     cfx = int(branches[b])
     fine: NDArray[np.bool_] | None = None   # the points the winner was refined at
     coarse_phi = grid_phi                    # and its 2-deg route
-    on_ramps = np.zeros(n, dtype=bool)
     if refine_step:
         # Every branch with a coarse route is refined where its rules hold it off W's maximum
         # (refine.held_points: the cap or an axis speed binds, and the 2-deg nodes cannot
@@ -852,18 +851,6 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         # windows have a route (it keeps the coarse pass's rules, on the finer grid, and its
         # moves inside the margin half way), else the coarse one.
         cands: list[tuple[float, FloatArray, int, NDArray[np.bool_] | None, FloatArray]] = []
-        # The start and stop ramps keep the 2-deg route: the controller ramps from and to
-        # standstill there (over (EASE_SPEED_FACTOR v)^2 / 2a of path, as ramp_allowance takes
-        # it), where every joint acceleration holds the speed and a programme over steps sees
-        # none (the example side panel, refined on its first 32 points: `optimize --online`
-        # found its start ramp slower, 0.26 % of the path, and kept no rotation).
-        if n > 1:
-            on_ramps[[0, -1]] = True
-            ds_r = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
-            v_r = EASE_SPEED_FACTOR * float(np.max(ds_r / np.maximum(dt, 1e-12)))
-            ramp = v_r ** 2 / (2 * max(float(task.robot.tcp_acc_max), 1e-9))
-            arc = np.concatenate([[0.0], np.cumsum(ds_r)])
-            on_ramps |= (arc <= ramp) | (arc[-1] - arc <= ramp)
         for k in range(len(branches)):
             t_k = float(res.total[k])
             if not math.isfinite(t_k):
@@ -874,7 +861,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             if bound.any():
                 bound &= _held_by(task, s, coarse, cf, rules[0], step, dt, qdot_cap,
                                   qd * (relax or 1.0))
-            wins = refine.windows(bound) & ~on_ramps
+            wins = refine.windows(bound)
             got = (refine.refine_route(task, s, coarse, cf, *rules, step=refine_step,
                                        tie_unit=step, margin_between=margin, open_points=wins)
                    if wins.any() else None)
@@ -893,7 +880,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     keep = speeds if rule is None else np.minimum(rule, speeds)
     if fine is not None and fine.any():
         grid_phi, fine = _keep_corners(task, s, grid_phi, coarse_phi, fine, cfx, margin,
-                                       smooth_length, dt, qdot_cap, keep, on_ramps)
+                                       smooth_length, dt, qdot_cap, keep)
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, keep,
                         fine=fine)
     if ease:
@@ -945,22 +932,25 @@ def _held_by(task: Task, s: FloatArray, phi: FloatArray, cfx: int, node_cost: An
     side = np.where(c[:, 0] <= c[:, 2], 0, 2)
     q = q3[:, 1]
     moved = q3[np.arange(n), side]
+
+    def over(qa: FloatArray, qb: FloatArray) -> NDArray[np.bool_]:
+        dq = np.abs(_joint_diff(qb - qa))                                   # [N - 1, 6]
+        with np.errstate(invalid="ignore"):
+            bad = ~np.all(dq <= qd[None, :] * dt[:, None], axis=1)
+            if cap is not None:
+                bad |= ~(np.linalg.norm(dq, axis=1) <= cap * dt)
+        return np.asarray(bad, dtype=bool)
+
     out = np.zeros(n, dtype=bool)
-    for prev, nxt, d, lo in ((q[:-2], moved[1:-1], dt[:-1], 1), (moved[1:-1], q[2:], dt[1:], 1),
-                             (moved[:1], q[1:2], dt[:1], 0), (q[-2:-1], moved[-1:], dt[-1:],
-                                                              n - 1)):
-        dq = np.abs(_joint_diff(nxt - prev))
-        over = np.any(dq > qd[None, :] * d[:, None], axis=1)
-        if cap is not None:
-            over |= np.linalg.norm(dq, axis=1) > cap * d
-        out[lo:lo + over.size] |= np.nan_to_num(over, nan=True).astype(bool)
+    out[1:] |= over(q[:-1], moved[1:])      # the step into the moved point
+    out[:-1] |= over(moved[:-1], q[1:])     # the step out of it
     return out
 
 
 def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray,
                   fine: NDArray[np.bool_], cfx: int, margin: float, length: float,
-                  dt: FloatArray, cap: float | None, keep: FloatArray,
-                  ramps: NDArray[np.bool_]) -> tuple[FloatArray, NDArray[np.bool_]]:
+                  dt: FloatArray, cap: float | None, keep: FloatArray
+                  ) -> tuple[FloatArray, NDArray[np.bool_]]:
     """The refined grid route phi[N] (rad) with each refined stretch (a run of ``fine[N]``)
     put back to the ``coarse[N]`` route (rad) where, both smoothed as :func:`path_reference`
     smooths them, its corners are harder in total: the controller's z10 blend at
@@ -999,11 +989,8 @@ def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray
         # unless that costs more of U at a point than the corner easing may (EASE_U_COST):
         # the easing's own trade of U for corners (seeded panels 3017 and 4016: the refined
         # stretch at the worst target gains 3 % and 7 % of U there).
-        # A stretch that reaches a start or stop ramp (``ramps[N]``) changes the ramp, which
-        # the controller runs at its axes' accelerations: it is put back.
-        if ramps[lo:hi].any() or (float(np.sum(slow_f[lo:hi])) > float(np.sum(slow_c[lo:hi]))
-                                  + 1e-9
-                                  and np.all(U_c[a:b] >= (1.0 - EASE_U_COST) * U_f[a:b])):
+        if (float(np.sum(slow_f[lo:hi])) > float(np.sum(slow_c[lo:hi])) + 1e-9
+                and np.all(U_c[a:b] >= (1.0 - EASE_U_COST) * U_f[a:b])):
             out[a:b] = coarse[a:b]
             kept[a:b] = False
     return out, kept
