@@ -285,12 +285,13 @@ def track_phi(task: Task, s: FloatArray, phi_start: FloatArray, cfx: int,
 #: Grid of the path reference: 180 nodes, 2 deg.
 PATH_GRID = 180
 #: Step (rad) of the refinement pass about the 2-deg route (rapidgen.fit.refine), None: off.
-#: The pass opens its band only where the coarse route's rules hold it off W's maximum
-#: (refine.held_points: the cap or an axis speed binds; issue 20, fifth round: seeded panels
+#: The pass opens its band only near the points the cap or an axis speed holds the coarse
+#: route off W's maximum (refine.held_points, _held_by; issue 20, fifth round: seeded panels
 #: 3017 and 4016, worst target against the brute-force optimum 0.960 and 0.925 with the plain
-#: 2-deg route). Refined everywhere (the third round) it made seeded panel 37 slower at v1000
-#: (36 % of the path below 95 % against 31 % unrefined: its finer route passes other corners
-#: where no rule binds) and cost 0.4-1.4 s CPU per fit.
+#: 2-deg route), and puts back the stretches whose corners are harder (_keep_corners).
+#: Refined everywhere (the third round) it made seeded panel 37 slower at v1000 (36 % of the
+#: path below 95 % against 31 % unrefined: its finer route passes other corners where no rule
+#: binds) and cost 0.4-1.4 s CPU per fit.
 DEFAULT_REFINE_STEP: float | None = refine.REFINE_STEP
 #: Nodes closer than this (rad) to an axis range end are excluded from the reference: the
 #: default axis margin, the one the samples, the fit's verification and the program keep too
@@ -985,11 +986,12 @@ def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray
     for a, b in zip(edges[::2], edges[1::2], strict=True):
         # The corners at the stretch's own points and at the point either side of it.
         lo, hi = max(a - 1, 0), min(b + 1, n)
-        # Where the coarse route's corners cost the controller less speed, it is put back,
+        # Where the coarse route's corners cost the controller no more speed, it is put back,
         # unless that costs more of U at a point than the corner easing may (EASE_U_COST):
         # the easing's own trade of U for corners (seeded panels 3017 and 4016: the refined
-        # stretch at the worst target gains 3 % and 7 % of U there).
-        if (float(np.sum(slow_f[lo:hi])) > float(np.sum(slow_c[lo:hi])) + 1e-9
+        # stretch at the worst target gains 3 % and 7 % of U there). Equal corners keep the
+        # coarse route: the route changes only for U or for easier corners.
+        if (float(np.sum(slow_f[lo:hi])) >= float(np.sum(slow_c[lo:hi])) - 1e-9
                 and np.all(U_c[a:b] >= (1.0 - EASE_U_COST) * U_f[a:b])):
             out[a:b] = coarse[a:b]
             kept[a:b] = False

@@ -6,8 +6,9 @@ which costs up to ~5 % of U at a point against a 1-deg route (issue 20: panels 2
 optimum on a finer grid lies near the coarse one, so this pass solves the same problem again
 on a grid of ``REFINE_STEP`` in a band of +-``REFINE_HALF_WIDTH`` about the coarse route of
 each branch: the same node cost (-log W weighted by arc length, nodes within the axis margin)
-and the same edge rule (:func:`rapidgen.fit.reference.band_rules`, the coarse grid's slack),
-IK only at the band's nodes.
+and the same edge rule (:func:`rapidgen.fit.reference.band_rules`), IK only at the band's
+nodes. The path reference opens the band only near the points the coarse route's rules hold
+off W's maximum (:func:`held_points`, :func:`windows`); elsewhere the route keeps its node.
 
 Units: s (m, rad), phi (rad, continuous), dt (s), joint speeds rad/s.
 """
