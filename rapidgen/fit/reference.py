@@ -285,14 +285,14 @@ def track_phi(task: Task, s: FloatArray, phi_start: FloatArray, cfx: int,
 #: Grid of the path reference: 180 nodes, 2 deg.
 PATH_GRID = 180
 #: Step (rad) of the refinement pass about the 2-deg route (rapidgen.fit.refine), None: off.
-#: Off by default (issue 20, third round, measured with the motion rule of
-#: :func:`motion_allowance`): the 0.5-deg refinement lifted the worst target against the
-#: brute-force optimum on panels 25 and 36 (0.946 -> 0.981, 0.942 -> 0.973), but with the motion
-#: rule on, those panels pass without it, while it made seeded panel 37 slower at v1000 (36 %
-#: of the path below 95 % against 31 % unrefined and the constant's 33 %: its finer route keeps
-#: the per-step rule but passes harder corners) and cost 0.4-1.4 s CPU per fit. ``fit`` keeps
-#: the plain 2-deg route; the pass stays available (``refine_step``) and is tested.
-DEFAULT_REFINE_STEP: float | None = None
+#: The pass opens its band only near the points the cap or an axis speed holds the coarse
+#: route off W's maximum (refine.held_points, _held_by; issue 20, fifth round: seeded panels
+#: 3017 and 4016, worst target against the brute-force optimum 0.960 and 0.925 with the plain
+#: 2-deg route), and puts back the stretches whose corners are harder (_keep_corners).
+#: Refined everywhere (the third round) it made seeded panel 37 slower at v1000 (36 % of the
+#: path below 95 % against 31 % unrefined: its finer route passes other corners where no rule
+#: binds) and cost 0.4-1.4 s CPU per fit.
+DEFAULT_REFINE_STEP: float | None = refine.REFINE_STEP
 #: Nodes closer than this (rad) to an axis range end are excluded from the reference: the
 #: default axis margin, the one the samples, the fit's verification and the program keep too
 #: (``rapidgen fit --margin`` sets another for all of them).
@@ -462,7 +462,8 @@ def _step_motion(raw: NDArray[Any]) -> NDArray[Any]:
 
 def band_rules(task: Task, dt: FloatArray, margin: float, weights: FloatArray,
                qdot_cap: float | None, stage: int, slack_scale: float = 1.0,
-               allow: FloatArray | None = None, speeds: float = 1.0) -> tuple[Any, Any]:
+               allow: FloatArray | None = None, speeds: float = 1.0,
+               own: FloatArray | None = None) -> tuple[Any, Any]:
     """(node_cost, step_cost) of :func:`rapidgen.fit.refine.refine_route`: the node cost and
     the edge rule of :func:`path_reference` (``dt[N - 1]`` s, ``margin`` rad, ``weights[N]``
     the arc-length weights, ``qdot_cap`` rad/s, ``stage``), the cap kept strictly; the slack
@@ -470,7 +471,9 @@ def band_rules(task: Task, dt: FloatArray, margin: float, weights: FloatArray,
     over the band's: the refinement keeps the coarse pass's rule, so that no refined route
     costs more than the coarse one it refines). ``allow[N - 1, 6]`` (rad): the motion rule of
     :func:`motion_allowance` where the coarse pass kept it. ``speeds``: the factor the coarse
-    pass relaxed the axis speeds by (stage 2)."""
+    pass relaxed the axis speeds by (stage 2). ``own[N - 1, 6]`` (rad): the joint motion of
+    the coarse route's steps; a step that moves no axis more than the coarse route's step
+    there is allowed whatever the slack (the coarse pass allowed it), the cap kept strictly."""
     qd = np.asarray(task.robot.qd_max, dtype=float) * speeds
     d = np.asarray(dt, dtype=np.float32).reshape(-1)[:, None, None]
     al = (None if allow is None
@@ -480,10 +483,18 @@ def band_rules(task: Task, dt: FloatArray, margin: float, weights: FloatArray,
     def node_cost(q: FloatArray) -> FloatArray:
         return np.asarray(_node_cost(task, q, margin)[0] * w, dtype=float)
 
+    mine = (None if own is None
+            else np.asarray(own, dtype=np.float32)[:, None, None, :] * np.float32(1 + 1e-6))
+
     def step_cost(qa: FloatArray, qb: FloatArray, motion: FloatArray) -> NDArray[np.float32]:
         dq = _step_motion((qb - qa).astype(np.float32))
-        return edge_cost(dq, (SLACK * slack_scale * motion).astype(np.float32), d, qd,
+        cost = edge_cost(dq, (SLACK * slack_scale * motion).astype(np.float32), d, qd,
                          qdot_cap, stage, allow=al)
+        if mine is None:
+            return cost
+        free = np.full(dq.shape, np.inf, dtype=np.float32)
+        within = np.all(dq <= mine, axis=-1)
+        return np.where(within, edge_cost(dq, free, d, qd, qdot_cap, stage, allow=al), cost)
 
     return node_cost, step_cost
 
@@ -608,15 +619,16 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     them is allowed up to a quarter turn per axis at a cost of ``SPEED_PENALTY`` times its
     excess. The route is exact on the grid (dynamic programming) and deterministic. Every
     branch's route is then refined on a ``refine_step`` grid (rad; None: not) in a narrow band
-    about it (:mod:`rapidgen.fit.refine`, the same rules; the coarse pass lets the cap take its
-    grid slack for that, the refinement keeps the cap strictly) and the best refined total
-    wins. It is then smoothed with a Gaussian of ``smooth_length`` (m) of arc length where that
-    keeps every axis within the margin and no step above the cap, and, with ``ease``, chosen
-    again in a narrow band about that with the controller's corners in view (a programme over
-    pairs of nodes pricing the speed the controller loses at each z10 corner, step and ramp,
-    :func:`rapidgen.fit.corners.corner_route`) and its corners eased (:func:`ease_corners`).
-    ``base_q[N, 6]`` (rad): the best feasible
-    baseline's joints at the points; a step on which an axis moves more than the controller
+    about it where its rules hold it off W's maximum (:func:`rapidgen.fit.refine.held_points`
+    and the points near them; the same rules with the fine grid's slack, none, beyond the
+    coarse route's own steps; the cap strictly) and the best total wins. It is then smoothed
+    with a Gaussian of ``smooth_length`` (m) of arc length where that keeps every axis within
+    the margin and no step above the cap (and, where refined, U within ``EASE_U_COST``), and,
+    with ``ease``, chosen again in a narrow band about that with the controller's corners in
+    view (a programme over pairs of nodes pricing the speed the controller loses at each z10
+    corner, step and ramp, :func:`rapidgen.fit.corners.corner_route`) and its corners eased
+    (:func:`ease_corners`). ``base_q[N, 6]`` (rad): the best feasible baseline's joints at the
+    points; a step on which an axis moves more than the controller
     allows at EASE_SPEED_FACTOR times the programmed speed, or ramps from or to standstill
     slower than the TCP's own ramp, and more than the baseline does there
     (:func:`motion_allowance`) plus ``FAST_SLACK`` of the grid's slack, is not allowed: the
@@ -630,7 +642,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     from rapidgen.fit import ladder
 
     if _cap_slack is None:
-        _cap_slack = bool(refine_step) and qdot_cap is not None
+        _cap_slack = False
     s = np.asarray(s, dtype=float)
     n = s.shape[0]
     dt = np.asarray(dt, dtype=float).reshape(-1)
@@ -782,7 +794,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # panel 46 at 4x: axis 3 0.5 deg beyond its range end half way between two targets 32 deg
     # of phi apart, ERR_ROBLIMIT), every edge of that step whose move does is not allowed and
     # the route is computed again (at most MOVE_ROUNDS times).
-    stage, widen = 1, 1
+    stage = 1
     relax: float | None = None
     if not np.any(np.isfinite(res.total)):
         stage = 2
@@ -804,7 +816,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             if np.any(np.isfinite(res.total)):
                 break
         else:
-            res, widen, relax = run_live(n_grid), n_grid, None
+            res, relax = run_live(n_grid), None
     outcomes = _branch_outcomes(task, s, phis, margin, branches, res)
     b = int(np.argmin(res.total))
     if not math.isfinite(float(res.total[b])):
@@ -815,60 +827,53 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         raise _with_largest_margin(exc, task, s, dt, n_grid, margin, qdot_cap, branches)
     grid_phi = phis[res.index[b, 0]] + step * np.cumsum(res.steps[b])
     cfx = int(branches[b])
+    fine: NDArray[np.bool_] | None = None   # the points the winner was refined at
+    coarse_phi = grid_phi                    # and its 2-deg route
     if refine_step:
-        # Every branch with a coarse route is refined, and the best total wins: a finer grid
-        # can change which branch is best.
+        # Every branch with a coarse route is refined where its rules hold it off W's maximum
+        # (refine.held_points: the cap or an axis speed binds, and the 2-deg nodes cannot
+        # follow the route the rule allows), and the best total wins: a finer grid can change
+        # which branch is best. Elsewhere the route stays the coarse one: a route the rules
+        # leave free is at the grid node nearest W's maximum already, and a finer route there
+        # gains little U but passes other corners (seeded panel 37 at v1000, refined
+        # everywhere: 36 % of the path below 95 % against 31 % unrefined).
         def route(r: ladder.LadderResult, k: int) -> FloatArray:
             return np.asarray(phis[r.index[k, 0]] + step * np.cumsum(r.steps[k]), dtype=float)
 
-        rules = band_rules(task, dt, margin, w, qdot_cap, 1 if relax else stage,
-                           step / refine_step,
-                           allow=fast_allow.astype(float) if fast_kept and stage < 2 else None,
-                           speeds=relax or 1.0)
+        def rules_of(coarse: FloatArray, cf: int) -> tuple[Any, Any]:
+            # The rules' slack is the fine grid's own (SLACK of its step's motion, a quarter
+            # of the coarse grid's), beyond which no step moves an axis unless the coarse
+            # route's step there did: with the coarse grid's slack the fine route rode the
+            # slack's edge, axis 2 at 1.06-1.08x the controller's v1000 allowance over 7
+            # targets of seeded panel 37 (36 % of the path below 95 % at v1000, unrefined 31 %).
+            own = np.abs(_joint_diff(np.diff(task.ik(s, coarse, cf), axis=0)))
+            return band_rules(task, dt, margin, w, qdot_cap, 1 if relax else stage, 0.0,
+                              allow=(fast_allow.astype(float) if fast_kept and stage < 2
+                                     else None),
+                              speeds=relax or 1.0, own=own)
 
-        def refined(r: ladder.LadderResult, k: int) -> tuple[FloatArray, float] | None:
-            return refine.refine_route(task, s, route(r, k), int(branches[k]), *rules,
-                                       step=refine_step, tie_unit=step, margin_between=margin)
-
-        # (total, route, cfx, its grid step) of every branch that has a route. A refined
-        # route costs no more than its coarse one under the same rules (the coarse route is
-        # in the band); more means the coarse route leaned on the cap's slack, which the
-        # refinement does not give. The coarse routes count only where no branch refines.
-        cands: list[tuple[float, FloatArray, int, float]] = []
-        coarse_cands: list[tuple[float, FloatArray, int, float]] = []
-        failed: list[int] = []
+        # (total, route, cfx) of every branch that has a route: the refined one where its
+        # windows have a route (it keeps the coarse pass's rules, on the finer grid, and its
+        # moves inside the margin half way), else the coarse one.
+        cands: list[tuple[float, FloatArray, int, NDArray[np.bool_] | None, FloatArray]] = []
         for k in range(len(branches)):
             t_k = float(res.total[k])
             if not math.isfinite(t_k):
                 continue
-            got = refined(res, k)
-            if got is not None:
-                cands.append((got[1], got[0], int(branches[k]), refine_step))
-            if _cap_slack and (got is None or got[1] > t_k * (1 + 1e-9) + 1e-9):
-                failed.append(k)
-            else:
-                coarse_cands.append((t_k, route(res, k), int(branches[k]), step))
-        if failed:
-            # Those branches' coarse pass again with the cap kept strictly (its slack let
-            # the coarse route run above the cap), and refined.
-            sub = tuple(branches[k] for k in failed)
-            strict, _ = run(1 if relax else stage, qdot_cap if stage < 2 else None, widen,
-                            sub, cap_slack=False, fast=fast_kept and stage < 2, speeds=relax)
-            for j, k in enumerate(failed):
-                if not math.isfinite(float(strict.total[j])):
-                    continue
-                coarse = np.asarray(phis[strict.index[j, 0]] + step * np.cumsum(
-                    strict.steps[j]), dtype=float)
-                coarse_cands.append((float(strict.total[j]), coarse, int(branches[k]), step))
-                got = refine.refine_route(task, s, coarse, int(branches[k]), *rules,
-                                          step=refine_step, tie_unit=step,
-                                          margin_between=margin)
-                if got is not None:
-                    cands.append((got[1], got[0], int(branches[k]), refine_step))
-        cands = cands or coarse_cands
+            coarse, cf = route(res, k), int(branches[k])
+            rules = rules_of(coarse, cf)
+            bound = refine.held_points(task, s, coarse, cf, rules[0], step)
+            if bound.any():
+                bound &= _held_by(task, s, coarse, cf, rules[0], step, dt, qdot_cap,
+                                  qd * (relax or 1.0))
+            wins = refine.windows(bound)
+            got = (refine.refine_route(task, s, coarse, cf, *rules, step=refine_step,
+                                       tie_unit=step, margin_between=margin, open_points=wins)
+                   if wins.any() else None)
+            cands.append((t_k, coarse, cf, None, coarse) if got is None
+                         else (got[1], got[0], cf, wins, coarse))
         if cands:
-            # The rules (and their slack, _route_excess below) are the coarse grid's.
-            _, grid_phi, cfx, _ = min(cands, key=lambda c: c[0])
+            _, grid_phi, cfx, fine, coarse_phi = min(cands, key=lambda c: c[0])
     rule = fast_allow.astype(float) if fast_kept else None
     # With the axis speeds relaxed, the smoothing and the easing keep the relaxed speeds (the
     # grid route's own steps stay allowed): unchecked, smoothing the route of seeded panel 46
@@ -878,7 +883,11 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # route turned axes 1.30x their speeds at 22 steps, where the grid route kept 1.11x.
     speeds = np.asarray(qd[None, :] * (relax or 1.0) * dt[:, None], dtype=float)
     keep = speeds if rule is None else np.minimum(rule, speeds)
-    phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, keep)
+    if fine is not None and fine.any():
+        grid_phi, fine = _keep_corners(task, s, grid_phi, coarse_phi, fine, cfx, margin,
+                                       smooth_length, dt, qdot_cap, keep)
+    phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, keep,
+                        fine=fine)
     if ease:
         # The route chosen again about the smoothed one with the controller's corners in
         # view (rapidgen.fit.corners), at the programmed speed and EASE_SPEED_FACTOR times it,
@@ -916,6 +925,89 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                          branches=outcomes, speed_limited=speed_limited, qdot_cap=qdot_cap,
                          speed_note=note, fast_steps=fast_steps, steps=max(n - 1, 0),
                          speed_factor=None if speed_limited else relax)
+
+
+def _held_by(task: Task, s: FloatArray, phi: FloatArray, cfx: int, node_cost: Any,
+             step: float, dt: FloatArray, cap: float | None, qd: FloatArray
+             ) -> NDArray[np.bool_]:
+    """Per point of the grid route phi[N] (rad) on branch cfx: whether moving it alone to
+    its cheaper grid neighbour (``step`` rad either side, ``node_cost`` as the refinement's)
+    takes a step next to it above the joint-speed-norm cap (rad/s) or an axis above its speed
+    ``qd[6]`` (rad/s, no slack), ``dt[N - 1]`` (s) apart. A point the rules hold off W's
+    maximum (:func:`rapidgen.fit.refine.held_points`) is held by one of its two steps: by the
+    cap or an axis speed, or else by the controller's allowance of :func:`motion_allowance`
+    alone, where the refined route turns phi on the allowance's edge (seeded panel 37: 34 %
+    of the path below 95 % of v1000 against 31 % unrefined and the constant's 33 %)."""
+    n = s.shape[0]
+    offs = step * np.array([-1.0, 0.0, 1.0])
+    q3 = task.ik(s[:, None, :], phi[:, None] + offs[None, :], cfx)       # [N, 3, 6]
+    c = np.asarray(node_cost(q3), dtype=float)
+    side = np.where(c[:, 0] <= c[:, 2], 0, 2)
+    q = q3[:, 1]
+    moved = q3[np.arange(n), side]
+
+    def over(qa: FloatArray, qb: FloatArray) -> NDArray[np.bool_]:
+        dq = np.abs(_joint_diff(qb - qa))                                   # [N - 1, 6]
+        with np.errstate(invalid="ignore"):
+            bad = ~np.all(dq <= qd[None, :] * dt[:, None], axis=1)
+            if cap is not None:
+                bad |= ~(np.linalg.norm(dq, axis=1) <= cap * dt)
+        return np.asarray(bad, dtype=bool)
+
+    out = np.zeros(n, dtype=bool)
+    out[1:] |= over(q[:-1], moved[1:])      # the step into the moved point
+    out[:-1] |= over(moved[:-1], q[1:])     # the step out of it
+    return out
+
+
+def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray,
+                  fine: NDArray[np.bool_], cfx: int, margin: float, length: float,
+                  dt: FloatArray, cap: float | None, keep: FloatArray
+                  ) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """The refined grid route phi[N] (rad) with each refined stretch (a run of ``fine[N]``)
+    put back to the ``coarse[N]`` route (rad) where, both smoothed as :func:`path_reference`
+    smooths them, its corners are harder in total: the controller's z10 blend at
+    EASE_SPEED_FACTOR times the programmed speed (``dt[N - 1]`` s at it), each corner's largest
+    axis acceleration beyond that axis's limit (:func:`corner_accelerations`). The refinement
+    is a programme over pairs of points and does not see corners; seeded panel 37, refined with
+    its corners unchecked: the reference 34.0 % of the path below 95 % of v1000 against 31.0 %
+    unrefined and the best constant's 33.2 % (a corner at target 23 at 1.6x axis 2's limit,
+    the constant's 1.2x). Returns (route, the stretches kept refined)."""
+    n = s.shape[0]
+    if n < 3:
+        return phi, fine
+    acc_max = np.asarray(task.robot.qdd_max, dtype=float) * CONTROLLER_LIMIT_SHARE
+    f = EASE_SPEED_FACTOR
+
+    def slowing(route: FloatArray, where: NDArray[np.bool_] | None
+                ) -> tuple[FloatArray, FloatArray]:
+        """Per point of the smoothed route: the share of the speed its corner costs,
+        1 - 1/sqrt(L) for a corner L times the limits (0 within them), and U (m^3)."""
+        sm = _smooth_route(task, s, route, cfx, margin, length, dt, cap, keep, fine=where)
+        q = task.ik(s, sm, cfx)
+        a = np.abs(corner_accelerations(s, q, dt / f)) / acc_max
+        L = np.ones(n)
+        L[1:-1] = np.maximum(np.nan_to_num(np.max(a, axis=1), nan=np.inf), 1.0)
+        return 1.0 - 1.0 / np.sqrt(L), task.manipulability(np.nan_to_num(q))
+
+    (slow_f, U_f), (slow_c, U_c) = slowing(phi, fine), slowing(coarse, None)
+    out, kept = phi.copy(), fine.copy()
+    # Each stretch where the refined route leaves the coarse one is judged on its own.
+    apart = fine & (np.abs(phi - coarse) > 1e-12)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], apart.astype(np.int64), [0]])))
+    for a, b in zip(edges[::2], edges[1::2], strict=True):
+        # The corners at the stretch's own points and at the point either side of it.
+        lo, hi = max(a - 1, 0), min(b + 1, n)
+        # Where the coarse route's corners cost the controller no more speed, it is put back,
+        # unless that costs more of U at a point than the corner easing may (EASE_U_COST):
+        # the easing's own trade of U for corners (seeded panels 3017 and 4016: the refined
+        # stretch at the worst target gains 3 % and 7 % of U there). Equal corners keep the
+        # coarse route: the route changes only for U or for easier corners.
+        if (float(np.sum(slow_f[lo:hi])) >= float(np.sum(slow_c[lo:hi])) - 1e-9
+                and np.all(U_c[a:b] >= (1.0 - EASE_U_COST) * U_f[a:b])):
+            out[a:b] = coarse[a:b]
+            kept[a:b] = False
+    return out, kept
 
 
 def _moves_out(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float
@@ -1094,12 +1186,15 @@ def _route_excess(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Floa
 
 def _smooth_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float,
                   length: float, dt: FloatArray | None = None, cap: float | None = None,
-                  allow: FloatArray | None = None) -> FloatArray:
+                  allow: FloatArray | None = None, fine: NDArray[np.bool_] | None = None
+                  ) -> FloatArray:
     """The grid route phi[N] (rad) smoothed along arc length (Gaussian of ``length`` m), kept
     only where every axis stays in margin and, given ``cap`` (rad/s) and ``dt[N - 1]`` (s),
     where no step's joint speed norm rises above the cap unless the grid route's did, and,
     given ``allow[N - 1, 6]`` (rad, :func:`motion_allowance`), no axis's step above its
-    allowance unless the grid route's was."""
+    allowance unless the grid route's was. ``fine[N]``: the points the route was refined at
+    (:mod:`rapidgen.fit.refine`); there the smoothed phi is kept only where U stays within
+    ``EASE_U_COST`` of the grid route's."""
     from scipy.ndimage import gaussian_filter1d
 
     from rapidgen.robot import kinematics
@@ -1115,6 +1210,14 @@ def _smooth_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: 
     smooth = np.asarray(gaussian_filter1d(phi, sigma, mode="nearest"), dtype=float)
     q = task.ik(s, smooth, cfx)
     ok = kinematics.within_limits(task.robot, q, margin)
+    if fine is not None and np.any(fine):
+        # The refined stretches follow a rule's bound on the 0.5-deg grid, where U can fall
+        # steeply with phi (seeded panel 4016, target 88: the refined route at 0.998 of the
+        # brute-force optimum, smoothed 0.964): the smoothing, made for the 2-deg staircase,
+        # may cost there no more of U than the corner easing may.
+        U_grid = task.manipulability(np.nan_to_num(task.ik(s, phi, cfx)))
+        U_smooth = task.manipulability(np.nan_to_num(q))
+        ok &= ~np.asarray(fine, dtype=bool) | (U_smooth >= (1.0 - EASE_U_COST) * U_grid)
     out = np.where(ok, smooth, phi)
     if (cap is None and allow is None) or dt is None:
         return out
