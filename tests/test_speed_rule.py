@@ -94,7 +94,8 @@ def test_the_reference_holds_v1000_where_the_best_constant_does(monkeypatch: pyt
     d = np.abs(reference._joint_diff(np.diff(q, axis=0)))
     assert np.all(d <= allow + slack + 1e-9)
     # The rule is what does it: without it the route turns axis 2 faster again.
-    monkeypatch.setattr(reference, "FAST_SLACK", 1e6)
+    monkeypatch.setattr(reference, "motion_allowance",
+                        lambda task, s, dt, base_q=None: np.full((len(dt), 6), np.inf))
     _, _, run0, _, _ = _reference_and_const(37)
     ref0 = _make("reference", task, s, run0.targets.phi, run0.targets.cfx)
     slow0 = cycle.strategy_cycle(ref0, TOOL.tframe, ROBOT, 1000.0, "z10").share_slow

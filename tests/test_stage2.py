@@ -119,21 +119,26 @@ def test_the_smallest_relaxation_with_a_route_and_the_best_route_within_it(seed:
     dt = dt * need / 2.9
     ref = reference.path_reference(task, s, dt, smooth_length=0.0, ease=False)
     assert not ref.speed_limited
-    assert ref.speed_factor == 4.0
-    # The route is the best by W within 4x (the ladder adds 1e-6 per grid step turned).
+    # 4x is the first factor with a route from point to point; the route keeps its factor
+    # during the moves too (tests/test_between.py), which can need the next one.
+    f = ref.speed_factor
+    assert f in (4.0, 8.0)
+    # The route is no better by W than the best within its factor from point to point (the
+    # ladder adds 1e-6 per grid step turned), and equal to it where that route keeps the
+    # factor during its moves as well.
     j = _grid_index(ref.grid_phi)
     got = float(np.sum(cost[ref.cfx, np.arange(s.shape[0]), j]))
-    want = _best_total(q, cost, slack, dt, 4.0)
-    assert got == pytest.approx(want, rel=1e-6, abs=1e-4)
-    # Its steps: at most 4x the axis speeds plus the slack, and the note counts the steps
-    # above the speeds and the largest ratio, from the route's joints.
+    want = _best_total(q, cost, slack, dt, f)
+    assert got >= want - 1e-4
+    # Its steps: at most f times the axis speeds plus the slack, and the note counts the
+    # steps above the speeds and the largest ratio, from the route's joints.
     r = np.array([_ratio(q, slack, dt, i, ref.cfx)[j[i], j[i + 1]] for i in range(dt.size)])
-    assert np.all(r <= 4.0 + 1e-5)
+    assert np.all(r <= f + 1e-5)
     assert reference._moves_out(task, s, ref.phi, ref.cfx, reference.HARD_MARGIN).size == 0
     d = np.abs(np.diff(ref.q, axis=0))
     d[:, 5] = np.minimum(d[:, 5], 2 * math.pi - d[:, 5])
     over = np.max(d / (np.asarray(ROBOT.qd_max)[None, :] * dt[:, None]), axis=1)
-    assert "within 4x their speeds (the smallest of 2x, 4x, 8x" in ref.speed_note
+    assert f"within {f:g}x their speeds (the smallest of 2x, 4x, 8x" in ref.speed_note
     assert f"at {int(np.sum(over > 1 + 1e-6))} of {dt.size} steps" in ref.speed_note
     assert f"at most {over.max():.2f}x" in ref.speed_note
 

@@ -321,6 +321,18 @@ MOVE_ROUNDS = 6
 #: Fractions of a move between neighbours where that is checked (as the brute-force optimum
 #: checks its moves).
 MOVE_CHECK = (0.25, 0.5, 0.75)
+#: Relative tolerance of the checks during the moves (the ladder's edges are single precision).
+MOVE_TOL = 1e-5
+#: The controller slows the TCP in proportion to how far an axis's move exceeds its speed: a
+#: move within 1 / HELD_SHARE of the axis speeds (or of the motion rule) runs at HELD_SHARE of
+#: the programmed speed or more, what issue 20 counts as the speed held. The checks during
+#: the moves allow that much over those rules and no more: the grid's resolution. The
+#: ladder's SLACK (half of one 2-deg grid step's motion) stays a help to find routes, but near
+#: a wrist singularity it is worth more than the speed itself (panels 35 and 3021: routes up
+#: to 1.34x and 1.51x their axis speeds between targets, 14 % of the path slow at v500).
+HELD_SHARE = 0.95
+#: The largest sub-step ratio to the axis speeds or the motion rule a route keeps.
+HELD_RATIO = (1 + MOVE_TOL) / HELD_SHARE
 #: Beyond the last factor (an axis that has to pass a quarter turn between neighbours), the
 #: steps above the axis speeds cost this much times 1 + their excess, up to a quarter turn.
 SPEED_PENALTY = 10000.0
@@ -340,6 +352,9 @@ FAST_U_COST = 0.01
 #: 1-deg grid does, and U falls up to 14 % below the optimum that keeps the same rule; with
 #: the whole slack the route turns an axis up to 1.1x what the controller allows at v1000).
 FAST_SLACK = 0.5
+
+#: Per step and branch (cfx): costs added to that step's edges (:func:`_step_bans`).
+Bans = dict[int, dict[int, NDArray[np.float32]]]
 
 AXIS_NAMES = ("axis 1", "axis 2", "axis 3", "axis 4", "axis 5", "axis 6")
 
@@ -660,20 +675,24 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         h = math.ceil(_PHI_RATE_FACTOR * rate * dt_max / step) + 1
         return max(1, min(h, n_grid // 2))
 
+    def offsets(stage: int, band_cap: float | None, widen: int = 1,
+                speeds: float | None = None) -> NDArray[np.int64]:
+        return ladder.band(band_for(band_cap, speeds) if stage < 2
+                           else min(widen * band_for(None), n_grid // 2))
+
     def run(stage: int, band_cap: float | None, widen: int = 1,
             branches: tuple[int, ...] = branches, cap_slack: bool = _cap_slack,
             fast: bool = False, speeds: float | None = None,
-            banned: dict[int, NDArray[np.bool_]] | None = None
-            ) -> tuple[ladder.LadderResult, _Nodes]:
+            banned: Bans | None = None) -> tuple[ladder.LadderResult, _Nodes]:
         """Stage 1: the axis speeds kept (with ``fast``, the motion allowance too), the cap a
         penalty, phi steps within what ``band_cap`` (rad/s) allows, or, given ``speeds``, the
         axis speeds times ``speeds`` kept, phi steps within what they allow; 2: both penalties
         (steps up to a quarter turn per axis), phi steps within ``widen`` times what the axis
-        speeds allow (at most half a turn). ``banned``: per step, edges not allowed
-        ([B, G, K] in the pull form of :func:`ladder.solve`)."""
+        speeds allow (at most half a turn). ``banned``: per step and branch (cfx), costs added
+        to its edges ([G, K] in the pull form of :func:`ladder.solve`, inf: not allowed;
+        :func:`_step_bans`)."""
         nodes = _Nodes(task, s, phis, margin, branches, w)
-        offs = ladder.band(band_for(band_cap, speeds) if stage < 2
-                           else min(widen * band_for(None), n_grid // 2))
+        offs = offsets(stage, band_cap, widen, speeds)
         qd_run = qd if speeds is None else qd * speeds
         G = n_grid
         src = np.mod(np.arange(G)[:, None] - offs[None, :], G)
@@ -701,8 +720,10 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             out[:, alive] = edge_cost(dq, slack, d, qd_run, qdot_cap, stage,
                                       cap_slack=cap_slack, allow=al)
             for e in range(lo, hi):
-                if banned and e in banned:
-                    out[e - lo][banned[e]] = np.inf
+                for b, cfx in enumerate(branches):
+                    extra = banned.get(e, {}).get(cfx) if banned else None
+                    if extra is not None:
+                        out[e - lo, b] += extra
             return out
 
         def edges(i: int) -> NDArray[np.float32]:
@@ -720,26 +741,90 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                            edge_cost=ecost, stop_blocked=speeds is not None)
         return res, nodes
 
+    def route_of(r: ladder.LadderResult, k: int) -> FloatArray:
+        return np.asarray(phis[r.index[k, 0]] + step * np.cumsum(r.steps[k]), dtype=float)
+
+    def checked(solve: Any, rules: MoveRules, offs: NDArray[np.int64],
+                on: tuple[int, ...] = branches) -> tuple[ladder.LadderResult, bool]:
+        """``solve(bans, sub)`` (a LadderResult over the branches ``sub`` of ``on``) in rounds:
+        where the winner's move breaks ``rules`` during it (:func:`_moves_excess`), the edges
+        of that step and of the moves next to it on its branch that break them are taken out
+        (the cap's: penalised, :func:`_step_bans`) and that branch's route computed again (the
+        others' are unchanged), at most MOVE_ROUNDS times per branch. Where taking them out
+        leaves a branch no route (the 2-deg grid cannot follow one that keeps the rules during
+        every move), its route before that round stays, no longer changed. Returns the result
+        over ``on`` and whether its winner keeps the hard rules during every move."""
+        bans: Bans = {}
+        got = solve(bans, on)
+        total, index, steps = got.total.copy(), got.index.copy(), got.steps.copy()
+        blocked = got.blocked.copy()
+        rounds = np.zeros(len(on), dtype=np.int64)
+        while True:
+            res_c = ladder.LadderResult(index=index, steps=steps, total=total, blocked=blocked)
+            if not np.any(np.isfinite(total)):
+                return res_c, False
+            k = int(np.argmin(total))
+            cfx = int(on[k])
+            hard, cap = _moves_excess(task, s, route_of(res_c, k), cfx, rules)
+            bad = np.flatnonzero((hard > HELD_RATIO) | (cap > 1 + MOVE_TOL))
+            # The moves next to a broken one too: the route computed again moves the points
+            # they share with it (the bans are exact, so banning more costs only the check).
+            near = np.unique(np.clip(np.concatenate([bad - 1, bad, bad + 1]), 0, n - 2))
+            new = np.asarray([e for e in near if cfx not in bans.get(int(e), {})],
+                             dtype=np.int64)
+            if bad.size == 0 or new.size == 0 or rounds[k] >= MOVE_ROUNDS:
+                return res_c, bool(np.all(hard <= HELD_RATIO))
+            rounds[k] += 1
+            for e, c in zip(new, _step_bans(task, s, new, phis, offs, cfx, rules),
+                            strict=True):
+                bans.setdefault(int(e), {})[cfx] = c
+            sub = solve(bans, (cfx,))
+            if not math.isfinite(float(sub.total[0])):
+                rounds[k] = MOVE_ROUNDS
+                continue
+            total[k], index[k], steps[k] = sub.total[0], sub.index[0], sub.steps[0]
+            blocked[k] = sub.blocked[0]
+
     # The band of phi steps first from the cap (a step of phi beyond it would exceed the cap
-    # anyway; the narrow band is what keeps a long path fast).
+    # anyway; the narrow band is what keeps a long path fast). Every stage keeps its rules
+    # during the moves as well (issue 20, fifth round: the brute-force optimum checks them at
+    # the quarters of each move; a route checked only from point to point turned panel 4015's
+    # axes up to 1.37x their speeds during 19 moves, and the grid's slack let 35's and 3021's
+    # run up to 1.34x and 1.51x between their points): rounds of :func:`checked`, in which the
+    # grid's slack stays a help to find routes but no route keeps a step beyond the rules.
+    rules1 = MoveRules(margin=margin, dt=dt, speeds=1.0, cap=qdot_cap)
+    nodes_box: list[_Nodes] = []
+
+    def first(bans: Bans, sub: tuple[int, ...]) -> ladder.LadderResult:
+        got, nd = run(1, qdot_cap, branches=sub, banned=bans)
+        if not nodes_box:
+            nodes_box.append(nd)
+        return got
+
     rule_on = bool(n > 1 and np.all(np.isfinite(fast_allow)))
-    res, nodes1 = run(1, qdot_cap)
+    res, kept = checked(first, rules1, offsets(1, qdot_cap))
+    nodes1 = nodes_box[0]
     fast_kept = False
-    if rule_on and np.any(np.isfinite(res.total)):
+    if rule_on and kept and np.any(np.isfinite(res.total)):
         # The motion rule is kept where it costs at most FAST_U_COST of the geometric mean
         # of W (the totals are n times the mean node cost -log W, plus penalties).
         # A branch's route with the rule costs at least its route without it: only the
         # branches within that budget of the best are tried (most paths: one).
         budget = -n * math.log(1 - FAST_U_COST)
         t_free = float(np.min(res.total))
-        near = [k for k in range(len(branches)) if res.total[k] <= t_free + budget]
-        held, _ = run(1, qdot_cap, branches=tuple(branches[k] for k in near), fast=True)
+        near = tuple(branches[k] for k in range(len(branches))
+                     if res.total[k] <= t_free + budget)
+        rules_f = MoveRules(margin=margin, dt=dt, speeds=1.0, cap=qdot_cap,
+                            allow=fast_allow.astype(float))
+        held, held_kept = checked(
+            lambda bans, sub: run(1, qdot_cap, branches=sub, fast=True, banned=bans)[0],
+            rules_f, offsets(1, qdot_cap), near)
         k_best = int(np.argmin(held.total))
-        if float(held.total[k_best]) <= t_free + budget:
+        if held_kept and float(held.total[k_best]) <= t_free + budget:
             # The other branches keep their routes without the rule: each costs more than
             # the best with it, so the winner stays one that keeps it.
             total, index, steps = res.total.copy(), res.index.copy(), res.steps.copy()
-            kk = np.asarray(near)
+            kk = np.asarray([branches.index(b) for b in near])
             total[kk], index[kk], steps[kk] = held.total, held.index, held.steps
             blocked = res.blocked.copy()
             blocked[kk] = held.blocked
@@ -749,16 +834,22 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # have no route at any speed); the result is put back on every branch.
     live = tuple(b for b, dead in zip(branches, nodes1.dead, strict=True) if not dead)
 
-    def run_live(widen: int, speeds: float | None = None,
-                 banned: dict[int, NDArray[np.bool_]] | None = None) -> ladder.LadderResult:
-        """Stage 2 on the live branches: the axis speeds times ``speeds`` kept (the cap a
-        penalty; ``banned`` edges not allowed), or (None) both penalties with phi steps within
-        ``widen`` times the band."""
+    def run_live(widen: int, speeds: float | None = None, banned: Bans | None = None,
+                 on: tuple[int, ...] | None = None) -> ladder.LadderResult:
+        """Stage 2 on the live branches (or those of them in ``on``, the result over ``on``):
+        the axis speeds times ``speeds`` kept (the cap a penalty; ``banned`` edges not
+        allowed), or (None) both penalties with phi steps within ``widen`` times the band."""
         if not live:
             return res
-        sub, _ = (run(1, None, branches=live, speeds=speeds, banned=banned)
+        sub, _ = (run(1, None, branches=on or live, speeds=speeds, banned=banned)
                   if speeds is not None else run(2, None, widen, live))
-        k = np.asarray([branches.index(b) for b in live])
+        return sub if on is not None else spread(sub, live)
+
+    def spread(sub: ladder.LadderResult, on: tuple[int, ...]) -> ladder.LadderResult:
+        """A result over the branches ``on`` put on every branch (inf on the others)."""
+        if not on:
+            return res
+        k = np.asarray([branches.index(b) for b in on])
         total = np.full(len(branches), np.inf)
         total[k] = sub.total
         index = np.zeros((len(branches), n), dtype=np.int64)
@@ -775,33 +866,35 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # and 25 mm/s at v500 there). Beyond the last factor, the axis speeds a penalty with phi
     # steps up to half a turn.
     # A relaxed route turns phi up to several times faster between neighbours, and the
-    # controller moves linearly between them: where the winner's move leaves the margin (seeded
-    # panel 46 at 4x: axis 3 0.5 deg beyond its range end half way between two targets 32 deg
-    # of phi apart, ERR_ROBLIMIT), every edge of that step whose move does is not allowed and
-    # the route is computed again (at most MOVE_ROUNDS times).
+    # controller moves linearly between them: the relaxed speeds, the margin and the cap are
+    # kept during the moves as in the first stage (seeded panel 46 at 4x: axis 3 0.5 deg
+    # beyond its range end half way between two targets 32 deg of phi apart, ERR_ROBLIMIT;
+    # checked at the points only, a wrist turned 30x its speed half way between two others).
+    # Where no factor's rounds end with a route that keeps its rules during every move, the
+    # first route found stays (the smallest relaxation; its note says where it breaks them).
     stage, widen = 1, 1
     relax: float | None = None
-    if not np.any(np.isfinite(res.total)):
-        stage = 2
-        for factor in STAGE2_FACTORS:
-            bans: dict[int, NDArray[np.bool_]] = {}
-            offs = ladder.band(band_for(None, factor))
-            for _ in range(MOVE_ROUNDS):
-                res, relax = run_live(0, factor, bans), factor
-                if not np.any(np.isfinite(res.total)):
-                    break
-                k = int(np.argmin(res.total))
-                out = _moves_out(task, s, phis[res.index[k, 0]] + step * np.cumsum(res.steps[k]),
-                                 int(branches[k]), margin)
-                out = out[[int(e) not in bans for e in out]]
-                if out.size == 0:
-                    break
-                for e in out:
-                    bans[int(e)] = _move_bans(task, s, int(e), phis, offs, live, margin)
-            if np.any(np.isfinite(res.total)):
+    if not (kept and np.any(np.isfinite(res.total))):
+        fallback: tuple[ladder.LadderResult, float | None] | None = (
+            (res, None) if np.any(np.isfinite(res.total)) else None)
+        for factor in STAGE2_FACTORS if live else ():
+            relaxed, ok = checked(lambda bans, sub, f=factor: run_live(0, f, bans, sub),
+                                  MoveRules(margin=margin, dt=dt, speeds=factor, cap=qdot_cap),
+                                  offsets(1, None, speeds=factor), live)
+            relaxed = spread(relaxed, live)
+            if not np.any(np.isfinite(relaxed.total)):
+                continue
+            if ok:
+                res, relax, stage = relaxed, factor, 2
                 break
+            if fallback is None:
+                fallback = (relaxed, factor)
         else:
-            res, widen, relax = run_live(n_grid), n_grid, None
+            if fallback is not None:
+                res, relax = fallback
+                stage = 1 if relax is None else 2
+            else:
+                res, widen, relax, stage = run_live(n_grid), n_grid, None, 2
     outcomes = _branch_outcomes(task, s, phis, margin, branches, res)
     b = int(np.argmin(res.total))
     if not math.isfinite(float(res.total[b])):
@@ -882,6 +975,13 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         phi = ease_corners(task, s, phi, cfx, margin, dt / f,
                            None if qdot_cap is None else f * qdot_cap,
                            allow=keep)
+    # The smoothing and the easing check their steps from point to point: where either
+    # makes a move break during it a rule the grid route keeps there (or break it further),
+    # the grid route's rotations come back at both ends of that move.
+    final_rules = MoveRules(margin=margin, dt=dt, cap=qdot_cap,
+                            speeds=None if stage >= 2 and relax is None else (relax or 1.0),
+                            allow=rule)
+    phi = _keep_moves(task, s, phi, grid_phi, cfx, final_rules)
     W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
     over_cap, _ = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)
@@ -895,6 +995,17 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                 f"{math.degrees(qdot_cap):.0f} deg/s: the reference exceeds it at "
                 f"{over_cap.size} of {n - 1} steps (first after path point "
                 f"{int(over_cap[0])})")
+    hard_end, _ = _moves_excess(task, s, phi, cfx, final_rules)
+    broken = np.flatnonzero(~(hard_end <= HELD_RATIO))
+    if broken.size:
+        what = ("every axis within its speed" if final_rules.speeds in (None, 1.0)
+                else f"every axis within {final_rules.speeds:g}x its speed")
+        if final_rules.speeds is None:
+            what = "every axis inside its margin"
+        note = (f"{note}; " if note else "") + (
+            f"no route of the 2-deg grid keeps {what} during every move between the points "
+            f"(checked at 1/4, 1/2 and 3/4 of the way): the reference breaks it during "
+            f"{broken.size} of {n - 1} moves (first after path point {int(broken[0])})")
     fast_steps = -1 if rule_on and not fast_kept else None
     if rule is not None:
         grid = np.abs(_wrap_diff(task.ik(s, phi + step, cfx) - q))
@@ -906,20 +1017,130 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                          speed_factor=None if speed_limited else relax)
 
 
+@dataclass(frozen=True)
+class MoveRules:
+    """The rules a route keeps during each move between neighbouring points of s[N, 5], as the
+    controller's linear move runs it (s and phi linear between the neighbours), at
+    :data:`MOVE_CHECK` of the way and on the sub-steps between those points (each its share of
+    the move's time ``dt[N - 1]``, s, the TCP at constant speed): every axis ``margin`` (rad)
+    inside its range and within the arm's reach; given ``speeds``, every axis within that
+    factor of its rated speed on every sub-step; given ``allow[N - 1, 6]`` (rad per step, the
+    motion rule of :func:`motion_allowance`), every sub-step within its share of it; given
+    ``cap`` (rad/s), the joint speed norm of every sub-step within the cap (a penalty on the
+    ladder, as on its steps). No grid slack: the route the program runs keeps them."""
+
+    margin: float
+    dt: FloatArray | None = None
+    speeds: float | None = None
+    allow: FloatArray | None = None
+    cap: float | None = None
+
+
+def _sub_steps(robot: Any, chain: FloatArray, rules: MoveRules, dt: FloatArray | float,
+               allow: FloatArray | None) -> tuple[FloatArray, FloatArray]:
+    """(hard[...], cap[...]) of moves whose joints are chain[..., M + 2, 6] (rad) at the
+    fractions 0, MOVE_CHECK..., 1 of the way, dt[...] (s) long, motion rule allow[..., 6] (rad,
+    None: not kept): ``hard`` the largest sub-step motion over what the axis speeds and the
+    motion rule allow it (0 without those rules; inf where a point during the move is out of
+    the margin or of reach), ``cap`` the largest sub-step joint speed norm over the cap (0
+    without one)."""
+    from rapidgen.robot import kinematics
+
+    frac = np.diff(np.concatenate([[0.0], MOVE_CHECK, [1.0]]))               # [M + 1]
+    d = np.abs(_joint_diff(np.diff(chain, axis=-2)))                         # [..., M + 1, 6]
+    t = np.asarray(dt, dtype=float)[..., None] * frac                        # [..., M + 1]
+    hard = np.zeros(d.shape[:-2])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        if rules.speeds is not None:
+            lim = rules.speeds * np.asarray(robot.qd_max, dtype=float) * t[..., None]
+            hard = np.maximum(hard, np.max(d / lim, axis=(-2, -1)))
+        if allow is not None:
+            lim = np.asarray(allow, dtype=float)[..., None, :] * frac[:, None]
+            hard = np.maximum(hard, np.max(d / np.maximum(lim, 1e-12), axis=(-2, -1)))
+        inside = kinematics.within_limits(robot, chain[..., 1:-1, :], rules.margin).all(axis=-1)
+        ok = inside & np.isfinite(d).all(axis=(-2, -1))
+        hard = np.where(ok, np.nan_to_num(hard, nan=np.inf), np.inf)
+        cap = np.zeros(hard.shape)
+        if rules.cap is not None:
+            norm = np.sqrt(np.einsum("...a,...a->...", d, d))
+            cap = np.nan_to_num(np.max(norm / (rules.cap * t), axis=-1), nan=np.inf)
+    return np.asarray(hard, dtype=float), np.asarray(cap, dtype=float)
+
+
+def _moves_excess(task: Task, s: FloatArray, phi: FloatArray, cfx: int, rules: MoveRules
+                  ) -> tuple[FloatArray, FloatArray]:
+    """Per step of the route phi[N] (rad) on branch cfx through s[N, 5]: (hard, cap) of
+    :func:`_sub_steps`, its move checked against ``rules`` (:class:`MoveRules`). A step keeps
+    the rules where ``hard`` is at most HELD_RATIO and ``cap`` 1 (+ ``MOVE_TOL``)."""
+    n = s.shape[0]
+    if n < 2:
+        return np.zeros(0), np.zeros(0)
+    u = np.concatenate([[0.0], MOVE_CHECK, [1.0]])[None, :]
+    su = s[:-1, None, :] * (1 - u[..., None]) + s[1:, None, :] * u[..., None]
+    pu = phi[:-1, None] * (1 - u) + phi[1:, None] * u
+    chain = task.ik(su, pu, cfx)                                             # [N - 1, M + 2, 6]
+    dt = np.ones(n - 1) if rules.dt is None else np.asarray(rules.dt, dtype=float)
+    return _sub_steps(task.robot, chain, rules, dt, rules.allow)
+
+
 def _moves_out(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float
                ) -> NDArray[np.int64]:
     """The steps of the route phi[N] (rad) on branch cfx through s[N, 5] whose move (s and phi
     linear between the neighbours, as the controller's linear move runs) leaves the axis
     ranges shrunk by ``margin`` (rad) at a quarter, half or three quarters of the way."""
-    from rapidgen.robot import kinematics
+    hard, _ = _moves_excess(task, s, phi, cfx, MoveRules(margin=margin))
+    return np.flatnonzero(~(hard <= 1.0)).astype(np.int64)
 
-    if s.shape[0] < 2:
-        return np.zeros(0, dtype=np.int64)
-    u = np.asarray(MOVE_CHECK)[None, :]
-    su = s[:-1, None, :] * (1 - u[..., None]) + s[1:, None, :] * u[..., None]
-    pu = phi[:-1, None] * (1 - u) + phi[1:, None] * u
-    ok = kinematics.within_limits(task.robot, task.ik(su, pu, cfx), margin)
-    return np.flatnonzero(~ok.all(axis=1)).astype(np.int64)
+
+def _step_bans(task: Task, s: FloatArray, steps: NDArray[np.int64], phis: FloatArray,
+               offs: NDArray[np.int64], cfx: int, rules: MoveRules, nodes_in: bool = True
+               ) -> NDArray[np.float32]:
+    """[len(steps), G, K], per step e of ``steps`` on branch cfx in the pull form of
+    :func:`rapidgen.fit.ladder.solve` (from grid phi ``phis`` by ``offs`` grid steps): inf on
+    the edges whose move breaks a hard rule of ``rules`` during it (:func:`_moves_excess`'s
+    check), ``CAP_PENALTY`` times the sub-step's ratio to the cap where it is above the cap, 0
+    elsewhere. With ``nodes_in``, also inf on the edges from or to a node out of the margin
+    (no route uses them; their moves are not computed)."""
+    G = phis.size
+    step = 2 * math.pi / G
+    e = np.asarray(steps, dtype=np.int64)
+    src = np.mod(np.arange(G)[:, None] - offs[None, :], G)                  # [G, K]
+    q_ab = task.ik(np.broadcast_to(s[np.stack([e, e + 1])][:, :, None, :], (2, e.size, G, 5)),
+                   phis, cfx)                                               # [2, E, G, 6]
+    q0 = q_ab[0][:, src]                                                    # [E, G, K, 6]
+    q1 = np.broadcast_to(q_ab[1][:, :, None, :], q0.shape)
+    dt = np.ones(e.size) if rules.dt is None else np.asarray(rules.dt, dtype=float)[e]
+    allow = None if rules.allow is None else np.asarray(rules.allow, dtype=float)[e]
+    # A sub-step moves no axis less than its share of the whole step: a step beyond the rules
+    # (no slack) breaks them during the move too, with no IK needed.
+    whole = np.abs(_joint_diff(q1 - q0))
+    cand = np.isfinite(whole).all(axis=-1)
+    if nodes_in:
+        from rapidgen.robot import kinematics
+
+        ok = kinematics.within_limits(task.robot, q_ab, rules.margin)          # [2, E, G]
+        cand &= ok[0][:, src] & ok[1][:, :, None]
+    with np.errstate(invalid="ignore"):
+        if rules.speeds is not None:
+            lim = rules.speeds * np.asarray(task.robot.qd_max, dtype=float) * dt[:, None]
+            cand &= np.all(whole <= lim[:, None, None, :] * HELD_RATIO, axis=-1)
+        if allow is not None:
+            cand &= np.all(whole <= allow[:, None, None, :] * HELD_RATIO, axis=-1)
+    out = np.where(cand, 0.0, np.inf).astype(np.float32)
+    ee, jn, kk = np.nonzero(cand)
+    if ee.size == 0:
+        return out
+    u = np.asarray(MOVE_CHECK)
+    su = s[e[ee]][:, None, :] * (1 - u[:, None]) + s[e[ee] + 1][:, None, :] * u[:, None]
+    pu = phis[src[jn, kk]][:, None] + u[None, :] * (offs[kk] * step)[:, None]  # [P, M]
+    mid = task.ik(su, pu, cfx)                                              # [P, M, 6]
+    chain = np.concatenate([q0[ee, jn, kk][:, None], mid, q1[ee, jn, kk][:, None]], axis=1)
+    hard, cap = _sub_steps(task.robot, chain, rules, dt[ee],
+                           None if allow is None else allow[ee])
+    val = np.where(hard > HELD_RATIO, np.inf,
+                   np.where(cap > 1 + MOVE_TOL, CAP_PENALTY * cap, 0.0))
+    out[ee, jn, kk] = val.astype(np.float32)
+    return out
 
 
 def _move_bans(task: Task, s: FloatArray, e: int, phis: FloatArray, offs: NDArray[np.int64],
@@ -927,19 +1148,30 @@ def _move_bans(task: Task, s: FloatArray, e: int, phis: FloatArray, offs: NDArra
     """[B, G, K] in the pull form of :func:`rapidgen.fit.ladder.solve`: the edges of step e
     (from grid phi ``phis`` by ``offs`` grid steps) on ``branches`` whose move leaves the
     margin (:func:`_moves_out`'s check)."""
-    from rapidgen.robot import kinematics
+    rules = MoveRules(margin=margin)
+    e_ = np.asarray([e], dtype=np.int64)
+    return np.stack([~np.isfinite(_step_bans(task, s, e_, phis, offs, int(cfx), rules,
+                                             nodes_in=False)[0])
+                     for cfx in branches])
 
-    G = phis.size
-    step = 2 * math.pi / G
-    u = np.asarray(MOVE_CHECK)
-    su = s[e][None, :] * (1 - u[:, None]) + s[e + 1][None, :] * u[:, None]      # [U, 5]
-    src = np.mod(np.arange(G)[:, None] - offs[None, :], G)                      # [G, K]
-    pu = phis[src][None] + u[:, None, None] * (offs[None, None, :] * step)      # [U, G, K]
-    sb = np.broadcast_to(su[:, None, None, :], (*pu.shape, 5))
-    out = np.zeros((len(branches), G, offs.size), dtype=bool)
-    for b, cfx in enumerate(branches):
-        ok = kinematics.within_limits(task.robot, task.ik(sb, pu, cfx), margin)
-        out[b] = ~ok.all(axis=0)
+
+def _keep_moves(task: Task, s: FloatArray, phi: FloatArray, base: FloatArray, cfx: int,
+                rules: MoveRules) -> FloatArray:
+    """The route phi[N] (rad) on branch cfx with the rotations of the route ``base[N]`` (the
+    one it was made from) put back at both ends of every move that breaks ``rules`` during it
+    (:func:`_moves_excess`) where ``base``'s move does not, or breaks them less. Each round
+    puts back at least one point, and a move between two put-back points is ``base``'s."""
+    out = np.asarray(phi, dtype=float).copy()
+    hard_b, cap_b = _moves_excess(task, s, base, cfx, rules)
+    lim_h = np.maximum(hard_b, HELD_RATIO)
+    lim_c = np.maximum(cap_b, 1 + MOVE_TOL)
+    for _ in range(s.shape[0]):
+        hard, cap = _moves_excess(task, s, out, cfx, rules)
+        worse = np.flatnonzero(~(hard <= lim_h) | ~(cap <= lim_c))
+        if worse.size == 0:
+            break
+        out[worse] = base[worse]
+        out[worse + 1] = base[worse + 1]
     return out
 
 
@@ -954,7 +1186,8 @@ def _speed_words(ratio: FloatArray, factor: float | None) -> str:
     head = "no route keeps every axis within its speed at the programmed TCP speed"
     if factor is not None:
         head += (f": the reference keeps them within {factor:g}x their speeds (the smallest of "
-                 f"{tried} with which a route exists) and maximises U times the range-end "
+                 f"{tried} with which a route keeps them from point to point and during the "
+                 "moves) and maximises U times the range-end "
                  "factor within them")
     else:
         head += (f", nor within {STAGE2_FACTORS[-1]:g}x: the reference turns as few steps "
