@@ -189,8 +189,8 @@ def test_the_route_is_the_best_that_keeps_them(seed: int, faster: float) -> None
         V0 = cost[0].copy()      # the same without the rule during the moves
         d_all = np.arange(-h, h + 1)
         for i in range(n - 1):
-            ja, dd = np.meshgrid(np.flatnonzero(np.isfinite(V0)), d_all, indexing="ij")
-            ja, dd = ja.ravel(), dd.ravel()
+            pairs = np.meshgrid(np.flatnonzero(np.isfinite(V0)), d_all, indexing="ij")
+            ja, dd = pairs[0].ravel(), pairs[1].ravel()
             jb = np.mod(ja + dd, G)
             dq = np.abs(q[i + 1, jb] - q[i, ja])
             dq[:, 5] = np.minimum(dq[:, 5], 2 * math.pi - dq[:, 5])
@@ -215,3 +215,32 @@ def test_the_route_is_the_best_that_keeps_them(seed: int, faster: float) -> None
     assert math.isfinite(best)
     assert got == pytest.approx(best, rel=1e-4, abs=1e-3)
     assert best > free + 0.01          # the rule during the moves binds here
+
+
+def test_a_changed_route_gives_way_to_the_grid_route_where_it_breaks_a_move() -> None:
+    # The smoothing and the corner easing change the grid route point by point: where the
+    # changed route breaks a move the grid route keeps, the grid route's rotations come back
+    # at that move's ends, and nowhere else.
+    task, s, _, dt = _tight(3)
+    ref = reference.path_reference(task, s, dt, smooth_length=0.0, ease=False)
+    base = ref.grid_phi
+    bent = base + np.random.default_rng(5).normal(0.0, math.radians(3.0), base.size)
+    rules = reference.MoveRules(margin=reference.HARD_MARGIN, dt=dt, speeds=1.0)
+    out = reference._keep_moves(task, s, bent, base, ref.cfx, rules)
+    r_base = _speed_ratio(_moves(task, s, base, ref.cfx), dt)
+    r_bent = _speed_ratio(_moves(task, s, bent, ref.cfx), dt)
+    r_out = _speed_ratio(_moves(task, s, out, ref.cfx), dt)
+    assert np.any(r_bent > reference.HELD_RATIO * 1.05)
+    assert np.all(r_out <= np.maximum(r_base, reference.HELD_RATIO) * 1.01)
+    back = out != bent
+    assert np.all((out == base) | ~back) and back.any() and not back.all()
+    # A point comes back at an end of a move the changed route broke, or next to a point that
+    # came back (its other move changed with it).
+    bad = np.flatnonzero(r_bent > np.maximum(r_base, reference.HELD_RATIO) * 0.99)
+    first = np.zeros(base.size, dtype=bool)
+    first[np.concatenate([bad, bad + 1])] = True
+    beside = np.zeros(base.size, dtype=bool)
+    beside[1:] |= back[:-1]
+    beside[:-1] |= back[1:]
+    assert np.all(first[back] | beside[back])
+    assert np.all(back[first & ~np.isclose(bent, base)])

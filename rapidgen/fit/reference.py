@@ -792,7 +792,18 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # axes up to 1.37x their speeds during 19 moves, and the grid's slack let 35's and 3021's
     # run up to 1.34x and 1.51x between their points): rounds of :func:`checked`, in which the
     # grid's slack stays a help to find routes but no route keeps a step beyond the rules.
-    rules1 = MoveRules(margin=margin, dt=dt, speeds=1.0, cap=qdot_cap)
+    # The cap and the motion rule during the moves are the best feasible baseline's own there:
+    # its peak joint speed norm over the sub-steps of its moves (the cap, its peak from point to
+    # point, is no more), and each of its sub-steps allowed (as the brute-force optimum takes
+    # the constant's sub-steps).
+    base_sub = (_sub_motion(task, s, np.asarray(base_q, dtype=float))
+                if n > 1 and base_q is not None and np.all(np.isfinite(base_q)) else None)
+    cap_moves = qdot_cap
+    if qdot_cap is not None and base_sub is not None:
+        frac = np.diff(np.concatenate([[0.0], MOVE_CHECK, [1.0]]))
+        rate = np.linalg.norm(base_sub, axis=-1) / (dt[:, None] * frac[None, :])
+        cap_moves = max(qdot_cap, float(np.max(rate)))
+    rules1 = MoveRules(margin=margin, dt=dt, speeds=1.0, cap=cap_moves)
     nodes_box: list[_Nodes] = []
 
     def first(bans: Bans, sub: tuple[int, ...]) -> ladder.LadderResult:
@@ -814,8 +825,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         t_free = float(np.min(res.total))
         near = tuple(branches[k] for k in range(len(branches))
                      if res.total[k] <= t_free + budget)
-        rules_f = MoveRules(margin=margin, dt=dt, speeds=1.0, cap=qdot_cap,
-                            allow=fast_allow.astype(float))
+        rules_f = MoveRules(margin=margin, dt=dt, speeds=1.0, cap=cap_moves,
+                            allow=fast_allow.astype(float), own=base_sub)
         held, held_kept = checked(
             lambda bans, sub: run(1, qdot_cap, branches=sub, fast=True, banned=bans)[0],
             rules_f, offsets(1, qdot_cap), near)
@@ -879,7 +890,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             (res, None) if np.any(np.isfinite(res.total)) else None)
         for factor in STAGE2_FACTORS if live else ():
             relaxed, ok = checked(lambda bans, sub, f=factor: run_live(0, f, bans, sub),
-                                  MoveRules(margin=margin, dt=dt, speeds=factor, cap=qdot_cap),
+                                  MoveRules(margin=margin, dt=dt, speeds=factor, cap=cap_moves),
                                   offsets(1, None, speeds=factor), live)
             relaxed = spread(relaxed, live)
             if not np.any(np.isfinite(relaxed.total)):
@@ -978,9 +989,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # The smoothing and the easing check their steps from point to point: where either
     # makes a move break during it a rule the grid route keeps there (or break it further),
     # the grid route's rotations come back at both ends of that move.
-    final_rules = MoveRules(margin=margin, dt=dt, cap=qdot_cap,
+    final_rules = MoveRules(margin=margin, dt=dt, cap=cap_moves,
                             speeds=None if stage >= 2 and relax is None else (relax or 1.0),
-                            allow=rule)
+                            allow=rule, own=base_sub if rule is not None else None)
     phi = _keep_moves(task, s, phi, grid_phi, cfx, final_rules)
     W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
@@ -1034,10 +1045,30 @@ class MoveRules:
     speeds: float | None = None
     allow: FloatArray | None = None
     cap: float | None = None
+    #: [N - 1, M + 1, 6] (rad): a sub-step motion the motion rule always allows (the best
+    #: feasible baseline's own, :func:`_sub_motion`), as ``allow`` allows its steps.
+    own: FloatArray | None = None
+
+
+def _sub_motion(task: Task, s: FloatArray, q: FloatArray) -> FloatArray:
+    """|joint motion| (rad) [N - 1, M + 1, 6] of the sub-steps of the moves of a route given by
+    its joints q[N, 6] (rad) at s[N, 5] (each move s and phi linear on the branch of its first
+    point, as :func:`_moves_excess`; phi from the joints' TCP pose); 0 where unreachable."""
+    from rapidgen.robot import kinematics
+
+    _, phi = task.task_of_pose(kinematics.fk_tcp(task.robot, q, task.tool_T))
+    phi = np.unwrap(phi)
+    u = np.concatenate([[0.0], MOVE_CHECK, [1.0]])[None, :]
+    su = s[:-1, None, :] * (1 - u[..., None]) + s[1:, None, :] * u[..., None]
+    pu = phi[:-1, None] * (1 - u) + phi[1:, None] * u
+    chain = task.ik(su, pu, task.cfx(q[:-1])[:, None])
+    chain[:, 0], chain[:, -1] = q[:-1], q[1:]
+    return np.asarray(np.nan_to_num(np.abs(_joint_diff(np.diff(chain, axis=1)))), dtype=float)
 
 
 def _sub_steps(robot: Any, chain: FloatArray, rules: MoveRules, dt: FloatArray | float,
-               allow: FloatArray | None) -> tuple[FloatArray, FloatArray]:
+               allow: FloatArray | None, own: FloatArray | None = None
+               ) -> tuple[FloatArray, FloatArray]:
     """(hard[...], cap[...]) of moves whose joints are chain[..., M + 2, 6] (rad) at the
     fractions 0, MOVE_CHECK..., 1 of the way, dt[...] (s) long, motion rule allow[..., 6] (rad,
     None: not kept): ``hard`` the largest sub-step motion over what the axis speeds and the
@@ -1056,6 +1087,8 @@ def _sub_steps(robot: Any, chain: FloatArray, rules: MoveRules, dt: FloatArray |
             hard = np.maximum(hard, np.max(d / lim, axis=(-2, -1)))
         if allow is not None:
             lim = np.asarray(allow, dtype=float)[..., None, :] * frac[:, None]
+            if own is not None:
+                lim = np.maximum(lim, own)
             hard = np.maximum(hard, np.max(d / np.maximum(lim, 1e-12), axis=(-2, -1)))
         inside = kinematics.within_limits(robot, chain[..., 1:-1, :], rules.margin).all(axis=-1)
         ok = inside & np.isfinite(d).all(axis=(-2, -1))
@@ -1067,20 +1100,23 @@ def _sub_steps(robot: Any, chain: FloatArray, rules: MoveRules, dt: FloatArray |
     return np.asarray(hard, dtype=float), np.asarray(cap, dtype=float)
 
 
-def _moves_excess(task: Task, s: FloatArray, phi: FloatArray, cfx: int, rules: MoveRules
-                  ) -> tuple[FloatArray, FloatArray]:
-    """Per step of the route phi[N] (rad) on branch cfx through s[N, 5]: (hard, cap) of
-    :func:`_sub_steps`, its move checked against ``rules`` (:class:`MoveRules`). A step keeps
-    the rules where ``hard`` is at most HELD_RATIO and ``cap`` 1 (+ ``MOVE_TOL``)."""
-    n = s.shape[0]
-    if n < 2:
+def _moves_excess(task: Task, s: FloatArray, phi: FloatArray, cfx: int, rules: MoveRules,
+                  moves: NDArray[np.int64] | None = None) -> tuple[FloatArray, FloatArray]:
+    """Per step of the route phi[N] (rad) on branch cfx through s[N, 5] (or per step of
+    ``moves``): (hard, cap) of :func:`_sub_steps`, its move checked against ``rules``
+    (:class:`MoveRules`). A step keeps the rules where ``hard`` is at most HELD_RATIO and
+    ``cap`` 1 (+ ``MOVE_TOL``)."""
+    e = np.arange(max(s.shape[0] - 1, 0)) if moves is None else np.asarray(moves, dtype=np.int64)
+    if e.size == 0:
         return np.zeros(0), np.zeros(0)
     u = np.concatenate([[0.0], MOVE_CHECK, [1.0]])[None, :]
-    su = s[:-1, None, :] * (1 - u[..., None]) + s[1:, None, :] * u[..., None]
-    pu = phi[:-1, None] * (1 - u) + phi[1:, None] * u
-    chain = task.ik(su, pu, cfx)                                             # [N - 1, M + 2, 6]
-    dt = np.ones(n - 1) if rules.dt is None else np.asarray(rules.dt, dtype=float)
-    return _sub_steps(task.robot, chain, rules, dt, rules.allow)
+    su = s[e, None, :] * (1 - u[..., None]) + s[e + 1, None, :] * u[..., None]
+    pu = phi[e, None] * (1 - u) + phi[e + 1, None] * u
+    chain = task.ik(su, pu, cfx)                                             # [E, M + 2, 6]
+    dt = np.ones(e.size) if rules.dt is None else np.asarray(rules.dt, dtype=float)[e]
+    allow = None if rules.allow is None else np.asarray(rules.allow, dtype=float)[e]
+    own = None if rules.own is None else np.asarray(rules.own, dtype=float)[e]
+    return _sub_steps(task.robot, chain, rules, dt, allow, own)
 
 
 def _moves_out(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float
@@ -1111,6 +1147,7 @@ def _step_bans(task: Task, s: FloatArray, steps: NDArray[np.int64], phis: FloatA
     q1 = np.broadcast_to(q_ab[1][:, :, None, :], q0.shape)
     dt = np.ones(e.size) if rules.dt is None else np.asarray(rules.dt, dtype=float)[e]
     allow = None if rules.allow is None else np.asarray(rules.allow, dtype=float)[e]
+    own = None if rules.own is None else np.asarray(rules.own, dtype=float)[e]
     # A sub-step moves no axis less than its share of the whole step: a step beyond the rules
     # (no slack) breaks them during the move too, with no IK needed.
     whole = np.abs(_joint_diff(q1 - q0))
@@ -1125,7 +1162,8 @@ def _step_bans(task: Task, s: FloatArray, steps: NDArray[np.int64], phis: FloatA
             lim = rules.speeds * np.asarray(task.robot.qd_max, dtype=float) * dt[:, None]
             cand &= np.all(whole <= lim[:, None, None, :] * HELD_RATIO, axis=-1)
         if allow is not None:
-            cand &= np.all(whole <= allow[:, None, None, :] * HELD_RATIO, axis=-1)
+            tot = allow if own is None else np.maximum(allow, own.sum(axis=1))
+            cand &= np.all(whole <= tot[:, None, None, :] * HELD_RATIO, axis=-1)
     out = np.where(cand, 0.0, np.inf).astype(np.float32)
     ee, jn, kk = np.nonzero(cand)
     if ee.size == 0:
@@ -1136,7 +1174,7 @@ def _step_bans(task: Task, s: FloatArray, steps: NDArray[np.int64], phis: FloatA
     mid = task.ik(su, pu, cfx)                                              # [P, M, 6]
     chain = np.concatenate([q0[ee, jn, kk][:, None], mid, q1[ee, jn, kk][:, None]], axis=1)
     hard, cap = _sub_steps(task.robot, chain, rules, dt[ee],
-                           None if allow is None else allow[ee])
+                           None if allow is None else allow[ee], None if own is None else own[ee])
     val = np.where(hard > HELD_RATIO, np.inf,
                    np.where(cap > 1 + MOVE_TOL, CAP_PENALTY * cap, 0.0))
     out[ee, jn, kk] = val.astype(np.float32)
@@ -1165,13 +1203,16 @@ def _keep_moves(task: Task, s: FloatArray, phi: FloatArray, base: FloatArray, cf
     hard_b, cap_b = _moves_excess(task, s, base, cfx, rules)
     lim_h = np.maximum(hard_b, HELD_RATIO)
     lim_c = np.maximum(cap_b, 1 + MOVE_TOL)
+    hard, cap = _moves_excess(task, s, out, cfx, rules)
     for _ in range(s.shape[0]):
-        hard, cap = _moves_excess(task, s, out, cfx, rules)
         worse = np.flatnonzero(~(hard <= lim_h) | ~(cap <= lim_c))
         if worse.size == 0:
             break
         out[worse] = base[worse]
         out[worse + 1] = base[worse + 1]
+        # Only the moves at the points put back change.
+        m = np.unique(np.clip(np.concatenate([worse - 1, worse, worse + 1]), 0, hard.size - 1))
+        hard[m], cap[m] = _moves_excess(task, s, out, cfx, rules, m)
     return out
 
 
