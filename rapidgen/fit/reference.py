@@ -999,15 +999,15 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # Within the axis speeds (up to the grid's slack) when the first stage or the first
     # factor (1) found the route.
     speed_limited = stage < 2 or relax == 1.0
+    hard_end, _ = _moves_excess(task, s, phi, cfx, final_rules)
+    broken = np.flatnonzero(~(hard_end <= HELD_RATIO))
     if not speed_limited:
-        note = _speed_words(_axes_over(q, qd[None, :] * dt[:, None]), relax)
+        note = _speed_words(_axes_over(q, qd[None, :] * dt[:, None]), relax, broken.size == 0)
     elif over_cap.size and qdot_cap is not None:
         note = (f"no route keeps the joint speed norm within the cap "
                 f"{math.degrees(qdot_cap):.0f} deg/s: the reference exceeds it at "
                 f"{over_cap.size} of {n - 1} steps (first after path point "
                 f"{int(over_cap[0])})")
-    hard_end, _ = _moves_excess(task, s, phi, cfx, final_rules)
-    broken = np.flatnonzero(~(hard_end <= HELD_RATIO))
     if broken.size:
         what = ("every axis within its speed" if final_rules.speeds in (None, 1.0)
                 else f"every axis within {final_rules.speeds:g}x its speed")
@@ -1216,19 +1216,21 @@ def _keep_moves(task: Task, s: FloatArray, phi: FloatArray, base: FloatArray, cf
     return out
 
 
-def _speed_words(ratio: FloatArray, factor: float | None) -> str:
+def _speed_words(ratio: FloatArray, factor: float | None, during: bool = True) -> str:
     """The report's sentence on a route that turns faster than the axis speeds: ``ratio[N - 1]``
     per step, the largest axis motion over what its speed allows at the programmed TCP
     speed; ``factor`` the relaxation the route keeps (None: none of STAGE2_FACTORS had a
-    route, the speeds were a penalty)."""
+    route, the speeds were a penalty); ``during``: whether that route keeps them during the
+    moves as well (else the smallest factor with a route from point to point)."""
     over = np.flatnonzero(~(ratio <= 1 + 1e-6))
     top = float(np.max(ratio)) if ratio.size else 0.0
     tried = ", ".join(f"{f:g}x" for f in STAGE2_FACTORS if f > 1)
     head = "no route keeps every axis within its speed at the programmed TCP speed"
     if factor is not None:
         head += (f": the reference keeps them within {factor:g}x their speeds (the smallest of "
-                 f"{tried} with which a route keeps them from point to point and during the "
-                 "moves) and maximises U times the range-end "
+                 f"{tried} with which a route keeps them from point to point"
+                 f"{' and during the moves' if during else ''}) and maximises U times the "
+                 "range-end "
                  "factor within them")
     else:
         head += (f", nor within {STAGE2_FACTORS[-1]:g}x: the reference turns as few steps "
