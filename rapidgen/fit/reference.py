@@ -904,6 +904,17 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             if fallback is not None:
                 res, relax = fallback
                 stage = 1 if relax is None else 2
+                if relax is not None:
+                    # No factor's route keeps its speeds during every move: the smallest
+                    # factor's keeps at least the margin during them, as a program must (seeded
+                    # panel 46: with the speeds checked too no 2-deg route at 4x or 8x kept
+                    # them, and the route left before the last round took axis 3 0.2 deg
+                    # beyond its range a quarter of the way between targets 100 and 101).
+                    kept_m, ok_m = checked(
+                        lambda bans, sub, f=relax: run_live(0, f, bans, sub),
+                        MoveRules(margin=margin), offsets(1, None, speeds=relax), live)
+                    if ok_m:
+                        res = spread(kept_m, live)
             else:
                 res, widen, relax, stage = run_live(n_grid), n_grid, None, 2
     outcomes = _branch_outcomes(task, s, phis, margin, branches, res)
