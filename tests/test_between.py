@@ -166,7 +166,8 @@ def test_the_route_is_the_best_that_keeps_them(seed: int, faster: float) -> None
     task, s, _, dt = _piece(seed, 12)
     dt = dt / faster
     n = s.shape[0]
-    ref = reference.path_reference(task, s, dt, n_grid=G, smooth_length=0.0, ease=False)
+    ref = reference.path_reference(task, s, dt, n_grid=G, smooth_length=0.0, ease=False,
+                                   refine_step=None)  # the ladder's own route
     assert ref.speed_limited and "during every move" not in ref.speed_note
     step = 2 * math.pi / G
     phis = -math.pi + step * np.arange(G)
