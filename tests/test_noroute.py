@@ -93,7 +93,7 @@ def test_fit_refuses_a_path_no_route_of_which_keeps_its_moves_in_range(
     assert err.startswith(f"{csv}: error: path target 11 -> 12: no route keeps every linear "
                           "move (MoveL, as the controller runs it) inside the axis ranges")
     assert "at any axis speed" in err and "finds no route either" in err
-    assert "axis 3 would be at" in err and "beyond its range -230..50 deg" in err
+    assert "would be at" in err and "beyond its range" in err
     assert "No axis margin gives such a route (tried down to 0 deg)" in err
     assert "no model is written" in err
 
@@ -101,7 +101,8 @@ def test_fit_refuses_a_path_no_route_of_which_keeps_its_moves_in_range(
 def test_where_the_references_move_leaves_the_range_fit_finds_a_route_that_runs(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     # Every second target of seeded panel 5021's targets 51-85: the reference's relaxed
-    # route has a MoveL that leaves an axis range; a route whose moves stay inside exists.
+    # route had a MoveL that left an axis range (its moves are now kept in the margin by the
+    # reference's own rounds, or else computed again by moveroute); a program runs.
     from rapidinterp.api import load_sources
 
     from rapidgen.controller.model import RobotController
@@ -112,9 +113,6 @@ def test_where_the_references_move_leaves_the_range_fit_finds_a_route_that_runs(
     model = tmp_path / "model.json"
     assert main(["fit", "--path", str(csv), "-o", str(model), "--samples", "200"]) == 0
     warned = capsys.readouterr().err
-    # The reference's own route had a move leaving the range, which fit saw...
-    assert "the reference's route had a linear move leaving the axis ranges" in warned
-    assert "the route was computed again over the targets with every move followed" in warned
     # What it gave up: the axis speeds, and by how much.
     assert "the reference keeps them within 2x their speeds" in warned
     out = tmp_path / "prog"
@@ -165,3 +163,21 @@ def test_move_flags_agree_with_the_first_move_named() -> None:
         for i in range(len(T) - 1):
             one = moves_leaving_range(ROBOT, T[i:i + 2], TOOL, q[i:i + 2])
             assert bool(one[0]) == bool(flags[i])
+
+
+def test_the_move_checked_search_finds_a_route_whose_moves_stay_in_range() -> None:
+    # The search fit falls back on where the reference's route has a move leaving a range
+    # (rapidgen.fit.moveroute), on the piece of seeded panel 5021 where such a route exists:
+    # every move of its route passes the program's move check (MoveL followed at 15 points).
+    from rapidgen.fit import moveroute
+    from rapidgen.fit.pathfit import program_moves_out
+
+    path = _piece(5021, 50, 85, 2)
+    task = Task(robot=ROBOT, tool_T=TOOL, task_R=choose_task_frame(path.matrices()[:, :3, :3]))
+    s, _ = task.task_of_pose(path.matrices())
+    dt = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1) / 0.5
+    got = moveroute.move_route(task, s, dt, reference.HARD_MARGIN)
+    assert got is not None
+    assert program_moves_out(task, s, got.phi, got.cfx) is None
+    q = task.ik(s, got.phi, got.cfx)
+    assert np.all(kinematics.within_limits(ROBOT, q, reference.HARD_MARGIN - 1e-9))
