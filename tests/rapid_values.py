@@ -3,9 +3,11 @@ IRB 140 controller model."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from rapidgen.robot.rotations import quaternion_from_matrix
 from rapidgen.robot.tooldata import parse_wobjdata
@@ -100,3 +102,31 @@ def panel_piece(seed: int, n: int, every: int) -> tuple[Any, np.ndarray]:
     s, _ = task.task_of_pose(T)
     s[:, 3] = np.unwrap(s[:, 3])
     return task, s
+
+
+@dataclass
+class _RouteStrategy:
+    """The fields :func:`rapidgen.sim.cycle.strategy_cycle` reads of a strategy."""
+
+    name: str
+    label: str
+    T: NDArray[np.float64]
+    conf: NDArray[np.int64]
+    feasible: NDArray[np.bool_]
+    why: str = ""
+
+
+def route_slow_share(task: Any, s: np.ndarray, phi: np.ndarray, cfx: int, robot: Any,
+                     tool_T: np.ndarray, speed: float = 1000.0, zone: str = "z10") -> float:
+    """The share of the path the controller model runs the route phi[N] (rad, branch cfx)
+    through s[N, 5] below 95 % of ``speed`` (mm/s) with ``zone``: its own planner's log."""
+    from rapidgen.fit.strategies import continue_joints
+    from rapidgen.robot import kinematics
+    from rapidgen.sim import cycle
+
+    q = continue_joints(robot, task.ik(s, phi, cfx))
+    st = _RouteStrategy("route", "route", task.pose(s, phi), kinematics.confdata(robot, q),
+                        np.ones(s.shape[0], dtype=bool))
+    f = cycle.strategy_cycle(st, tool_T, robot, speed, zone)
+    assert f.ran, f.why
+    return float(f.share_slow)

@@ -8,21 +8,18 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import pytest
 from numpy.typing import NDArray
-from rapid_values import panel_piece
+from rapid_values import panel_piece, route_slow_share
 
 from rapidgen.controller.motion import Limits
 from rapidgen.fit import corners, reference
-from rapidgen.fit.strategies import continue_joints
 from rapidgen.fit.task import Task
 from rapidgen.robot import kinematics
 from rapidgen.robot.spec import load_robot
 from rapidgen.robot.tooldata import default_tool
-from rapidgen.sim import cycle
 
 ROBOT = load_robot("irb140")
 TOOL = default_tool()
@@ -207,16 +204,6 @@ def test_pricing_changes_a_route_only_where_the_controller_slows() -> None:
             assert _slowdown(s, task.ik(s, priced, cfx), dt) < slow
 
 
-@dataclass
-class _Strategy:
-    name: str
-    label: str
-    T: NDArray[np.float64]
-    conf: NDArray[np.int64]
-    feasible: NDArray[np.bool_]
-    why: str = ""
-
-
 def test_the_route_is_slow_on_less_of_the_path_in_the_controller_model() -> None:
     """The controller model's log at v1000 z10 (its own planner, not the programme's
     arithmetic): the route chosen with its corners below 95 % of the speed on less of the
@@ -226,12 +213,5 @@ def test_the_route_is_slow_on_less_of_the_path_in_the_controller_model() -> None
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     out = corners.corner_route(task, s, phi, cfx, ds / 0.5, MARGIN, np.ones(s.shape[0]),
                                reference.corner_rules(task, MARGIN))
-    figs = []
-    for p in (phi, out):
-        q = continue_joints(ROBOT, task.ik(s, p, cfx))
-        st = _Strategy("route", "route", task.pose(s, p), kinematics.confdata(ROBOT, q),
-                       np.ones(s.shape[0], dtype=bool))
-        f = cycle.strategy_cycle(st, TOOL.tframe, ROBOT, 1000.0, "z10")
-        assert f.ran, f.why
-        figs.append(f)
-    assert math.isfinite(figs[0].share_slow) and figs[1].share_slow < figs[0].share_slow
+    share = [route_slow_share(task, s, p, cfx, ROBOT, TOOL.tframe) for p in (phi, out)]
+    assert math.isfinite(share[0]) and share[1] < share[0]

@@ -6,21 +6,17 @@ model's own log (rapidgen.sim.cycle at v1000, zone z10)."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import pytest
-from numpy.typing import NDArray
-from rapid_values import panel_piece
+from rapid_values import panel_piece, route_slow_share
 
 from rapidgen.controller.motion import Limits
 from rapidgen.fit import reference
-from rapidgen.fit.strategies import continue_joints
 from rapidgen.fit.task import Task
 from rapidgen.robot import kinematics
 from rapidgen.robot.spec import load_robot
 from rapidgen.robot.tooldata import default_tool
-from rapidgen.sim import cycle
 
 ROBOT = load_robot("irb140")
 TOOL = default_tool()
@@ -91,16 +87,6 @@ def test_easing_leaves_a_route_within_the_limits_as_it_is() -> None:
     np.testing.assert_array_equal(out, phi)
 
 
-@dataclass
-class _Strategy:
-    name: str
-    label: str
-    T: NDArray[np.float64]
-    conf: NDArray[np.int64]
-    feasible: NDArray[np.bool_]
-    why: str = ""
-
-
 def test_the_eased_route_is_slow_on_less_of_the_path_in_the_controller_model() -> None:
     """The controller model's log at v1000 z10 (its own planner, not the easing's
     arithmetic): the eased route below 95 % of the speed on less of the path."""
@@ -108,12 +94,5 @@ def test_the_eased_route_is_slow_on_less_of_the_path_in_the_controller_model() -
     phi, cfx = _jagged(task, s, 5)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     eased = reference.ease_corners(task, s, phi, cfx, reference.HARD_MARGIN, ds / 1.0)
-    share = []
-    for p in (phi, eased):
-        q = continue_joints(ROBOT, task.ik(s, p, cfx))
-        st = _Strategy("route", "route", task.pose(s, p), kinematics.confdata(ROBOT, q),
-                       np.ones(s.shape[0], dtype=bool))
-        f = cycle.strategy_cycle(st, TOOL.tframe, ROBOT, 1000.0, "z10")
-        assert f.ran, f.why
-        share.append(f.share_slow)
+    share = [route_slow_share(task, s, p, cfx, ROBOT, TOOL.tframe) for p in (phi, eased)]
     assert math.isfinite(share[0]) and share[1] < share[0]
