@@ -139,8 +139,14 @@ def test_the_move_check_follows_axis_4_past_its_range_end_as_the_controller_does
     q = np.radians([[0.0, 10.0, 10.0, -190.0, 40.0, 0.0], [0.0, 10.0, 10.0, 150.0, 40.0, 0.0]])
     T = kinematics.fk_tcp(ROBOT, q, TOOL)
     assert moves_leaving_range(ROBOT, T, TOOL, q).tolist() == [True]
-    with pytest.raises(UserError, match=r"path target 1 -> 2: .*axis 4 would be at -20"):
+    with pytest.raises(UserError, match=r"path target 1 -> 2: .*axis 4 would be at -20") as err:
         check_linear_moves(ROBOT, T, TOOL, q)
+    # How far the wrist turns on the move, and how near axis 5 comes to the singularity (it
+    # stays at 40 deg here: the two wrists differ in axis 4 only).
+    words = err.value.message
+    turn = float(words.split("axis 4 turns through ")[1].split(" deg")[0])
+    assert 15 <= turn <= 25
+    assert "while axis 5 comes within 40.0 deg of 0 (the wrist singularity)" in words
     stop = _controller_stops(T, q)
     assert stop is not None and "50050" in stop and "axis 4" in stop
 

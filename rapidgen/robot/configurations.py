@@ -223,10 +223,20 @@ def first_move_out(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: Float
     beyond = np.where(np.isfinite(qm[i, :, a]), np.degrees(
         qm[i, :, a] - hi[a] if v > end else lo[a] - qm[i, :, a]), -np.inf)
     j = int(np.argmax(beyond))
+    wrist = ""
+    if a in WRIST_TURNS:
+        # A wrist axis far beyond its end is most often the wrist singularity (axis 5 through
+        # 0), where the controller turns axes 4 and 6 fastest: say how close axis 5 comes.
+        # (the followed values only: the target's own axis 4 may sit a turn away)
+        path_a = np.degrees(np.concatenate([[q[i, a]], qm[i, :, a]]))
+        a5 = np.degrees(np.abs(np.concatenate([[q[i, 4]], qm[i, :, 4], [q[i + 1, 4]]])))
+        turn = float(np.nanmax(path_a) - np.nanmin(path_a))
+        wrist = (f"; on this move axis {a + 1} turns through {turn:.0f} deg while axis 5 comes "
+                 f"within {float(np.nanmin(a5)):.1f} deg of 0 (the wrist singularity)")
     return i, (f"axis {a + 1} would be at {v:.2f} deg, {abs(v - end):.2f} deg beyond "
                f"its range {np.degrees(lo[a]):g}..{np.degrees(hi[a]):g} deg, {where}"
                + (f" (up to {float(beyond[j]):.2f} deg beyond, {u[j]:.0%} of the way)"
-                  if j != k else ""))
+                  if j != k else "") + wrist)
 
 
 def check_linear_moves(robot: Robot, T_tcp: FloatArray, tool_T: FloatArray, q: FloatArray,
