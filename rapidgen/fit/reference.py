@@ -1162,6 +1162,26 @@ class MoveRules:
     #: feasible baseline's own, :func:`_sub_motion`), as ``allow`` allows its steps.
     own: FloatArray | None = None
 
+    def at(self, e: NDArray[np.int64]) -> tuple[FloatArray, FloatArray | None,
+                                                FloatArray | None]:
+        """(dt, allow, own) of the steps ``e`` (dt 1 s where the rules have none)."""
+        dt = np.ones(e.size) if self.dt is None else np.asarray(self.dt, dtype=float)[e]
+        allow = None if self.allow is None else np.asarray(self.allow, dtype=float)[e]
+        own = None if self.own is None else np.asarray(self.own, dtype=float)[e]
+        return dt, allow, own
+
+
+def _move_chain(task: Task, s: FloatArray, phi: FloatArray, cfx: int | NDArray[np.int64],
+                e: NDArray[np.int64]) -> FloatArray:
+    """Joints (rad) [E, M + 2, 6] of the moves e -> e + 1 of the route phi[N] (rad) through
+    s[N, 5] at the fractions 0, MOVE_CHECK..., 1 of the way, s and phi linear, on branch
+    ``cfx`` (or one per move, [E])."""
+    u = np.concatenate([[0.0], MOVE_CHECK, [1.0]])[None, :]
+    su = s[e, None, :] * (1 - u[..., None]) + s[e + 1, None, :] * u[..., None]
+    pu = phi[e, None] * (1 - u) + phi[e + 1, None] * u
+    c = cfx if np.isscalar(cfx) else np.asarray(cfx)[:, None]
+    return np.asarray(task.ik(su, pu, c), dtype=float)
+
 
 def _sub_motion(task: Task, s: FloatArray, q: FloatArray) -> FloatArray:
     """|joint motion| (rad) [N - 1, M + 1, 6] of the sub-steps of the moves of a route given by
@@ -1171,10 +1191,7 @@ def _sub_motion(task: Task, s: FloatArray, q: FloatArray) -> FloatArray:
 
     _, phi = task.task_of_pose(kinematics.fk_tcp(task.robot, q, task.tool_T))
     phi = np.unwrap(phi)
-    u = np.concatenate([[0.0], MOVE_CHECK, [1.0]])[None, :]
-    su = s[:-1, None, :] * (1 - u[..., None]) + s[1:, None, :] * u[..., None]
-    pu = phi[:-1, None] * (1 - u) + phi[1:, None] * u
-    chain = task.ik(su, pu, task.cfx(q[:-1])[:, None])
+    chain = _move_chain(task, s, phi, task.cfx(q[:-1]), np.arange(s.shape[0] - 1))
     chain[:, 0], chain[:, -1] = q[:-1], q[1:]
     return np.asarray(np.nan_to_num(np.abs(_joint_diff(np.diff(chain, axis=1)))), dtype=float)
 
@@ -1222,14 +1239,8 @@ def _moves_excess(task: Task, s: FloatArray, phi: FloatArray, cfx: int, rules: M
     e = np.arange(max(s.shape[0] - 1, 0)) if moves is None else np.asarray(moves, dtype=np.int64)
     if e.size == 0:
         return np.zeros(0), np.zeros(0)
-    u = np.concatenate([[0.0], MOVE_CHECK, [1.0]])[None, :]
-    su = s[e, None, :] * (1 - u[..., None]) + s[e + 1, None, :] * u[..., None]
-    pu = phi[e, None] * (1 - u) + phi[e + 1, None] * u
-    chain = task.ik(su, pu, cfx)                                             # [E, M + 2, 6]
-    dt = np.ones(e.size) if rules.dt is None else np.asarray(rules.dt, dtype=float)[e]
-    allow = None if rules.allow is None else np.asarray(rules.allow, dtype=float)[e]
-    own = None if rules.own is None else np.asarray(rules.own, dtype=float)[e]
-    return _sub_steps(task.robot, chain, rules, dt, allow, own)
+    chain = _move_chain(task, s, phi, cfx, e)                                # [E, M + 2, 6]
+    return _sub_steps(task.robot, chain, rules, *rules.at(e))
 
 
 def _moves_out(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float
@@ -1258,9 +1269,7 @@ def _step_bans(task: Task, s: FloatArray, steps: NDArray[np.int64], phis: FloatA
                    phis, cfx)                                               # [2, E, G, 6]
     q0 = q_ab[0][:, src]                                                    # [E, G, K, 6]
     q1 = np.broadcast_to(q_ab[1][:, :, None, :], q0.shape)
-    dt = np.ones(e.size) if rules.dt is None else np.asarray(rules.dt, dtype=float)[e]
-    allow = None if rules.allow is None else np.asarray(rules.allow, dtype=float)[e]
-    own = None if rules.own is None else np.asarray(rules.own, dtype=float)[e]
+    dt, allow, own = rules.at(e)
     # A sub-step moves no axis less than its share of the whole step: a step beyond the rules
     # (no slack) breaks them during the move too, with no IK needed.
     whole = np.abs(_joint_diff(q1 - q0))
