@@ -130,3 +130,20 @@ def route_slow_share(task: Any, s: np.ndarray, phi: np.ndarray, cfx: int, robot:
     f = cycle.strategy_cycle(st, tool_T, robot, speed, zone)
     assert f.ran, f.why
     return float(f.share_slow)
+
+
+def jagged_rules(task: Any, s: np.ndarray, phi: np.ndarray, cfx: int, speed: float = 1.0
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, np.ndarray]:
+    """Seeded rules for a route phi[N] (rad, branch cfx) through s[N, 5] at ``speed`` (m/s):
+    (dt[N - 1] s, its joints q0[N, 6] rad, their step motion d0[N - 1, 6] rad, a joint-speed
+    cap (rad/s: the median step's) and a motion allowance [N - 1, 6] (rad: 60 % quantile of
+    each axis's steps), so that the route breaks both at some steps."""
+    from rapidgen.fit import reference
+
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    dt = ds / speed
+    q0 = task.ik(s, phi, cfx)
+    d0 = np.abs(reference._joint_diff(np.diff(q0, axis=0)))
+    cap = float(np.median(np.linalg.norm(d0, axis=1) / dt))
+    allow = np.quantile(d0, 0.6, axis=0)[None, :].repeat(d0.shape[0], axis=0)
+    return dt, q0, d0, cap, allow

@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 from numpy.typing import NDArray
-from rapid_values import panel_piece, route_slow_share
+from rapid_values import jagged_rules, panel_piece, route_slow_share
 
 from rapidgen.controller.motion import Limits
 from rapidgen.fit import corners, reference
@@ -126,12 +126,7 @@ def test_the_programme_finds_the_best_route_of_its_band(seed: int, loss_cost: fl
     given one)."""
     task, s = panel_piece(seed, n, 1)
     phi, cfx = _jagged(task, s, seed)
-    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
-    dt = ds / 1.0                                               # v1000
-    q0 = task.ik(s, phi, cfx)
-    d0 = np.abs(reference._joint_diff(np.diff(q0, axis=0)))
-    cap = float(np.median(np.linalg.norm(d0, axis=1) / dt))
-    allow = np.quantile(d0, 0.6, axis=0)[None, :].repeat(d0.shape[0], axis=0)
+    dt, _, d0, cap, allow = jagged_rules(task, s, phi, cfx, 1.0)   # v1000
     if reach is None:
         # Looser rules: room to leave the given route.
         cap, allow = 4 * cap, 2 * np.max(d0, axis=0)[None, :].repeat(d0.shape[0], axis=0)
@@ -160,12 +155,7 @@ def test_the_programme_finds_the_best_route_of_its_band(seed: int, loss_cost: fl
 def test_the_route_keeps_every_rule_and_loses_less_speed(seed: int) -> None:
     task, s = panel_piece(seed, 30, 3)
     phi, cfx = _jagged(task, s, seed)
-    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
-    dt = ds / 0.5                                               # v500 (priced at v1000 too)
-    q0 = task.ik(s, phi, cfx)
-    d0 = np.abs(reference._joint_diff(np.diff(q0, axis=0)))
-    cap = float(np.median(np.linalg.norm(d0, axis=1) / dt))
-    allow = np.quantile(d0, 0.6, axis=0)[None, :].repeat(d0.shape[0], axis=0)
+    dt, q0, d0, cap, allow = jagged_rules(task, s, phi, cfx, 0.5)   # v500 (priced at v1000 too)
     rules = reference.corner_rules(task, MARGIN)
     out = corners.corner_route(task, s, phi, cfx, dt, MARGIN, np.ones(s.shape[0]), rules, cap,
                                allow)

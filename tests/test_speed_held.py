@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 import pytest
-from rapid_values import panel_piece, route_slow_share
+from rapid_values import jagged_rules, panel_piece, route_slow_share
 
 from rapidgen.controller.motion import Limits
 from rapidgen.fit import reference
@@ -53,12 +53,7 @@ def _jagged(task: Task, s: np.ndarray, seed: int) -> tuple[np.ndarray, int]:
 def test_easing_lowers_the_controllers_excess_and_keeps_every_rule(seed: int) -> None:
     task, s = panel_piece(seed, 30, 3)
     phi, cfx = _jagged(task, s, seed)
-    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
-    dt = ds / 1.0                                               # v1000
-    q0 = task.ik(s, phi, cfx)
-    d0 = np.abs(reference._joint_diff(np.diff(q0, axis=0)))
-    cap = float(np.median(np.linalg.norm(d0, axis=1) / dt))
-    allow = np.quantile(d0, 0.6, axis=0)[None, :].repeat(d0.shape[0], axis=0)
+    dt, q0, d0, cap, allow = jagged_rules(task, s, phi, cfx, 1.0)   # v1000
     free = reference.ease_corners(task, s, phi, cfx, reference.HARD_MARGIN, dt)
     before = _excess(s, q0, 1.0)
     assert before > 0.5                      # the noise makes corners the controller slows for
