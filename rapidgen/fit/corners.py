@@ -63,6 +63,13 @@ REACH: int | None = 2
 #: Steps of the path whose edges are computed at once (bounds the memory on a long path).
 BLOCK = 128
 
+#: ``moves(lo, hi, ph[hi - lo + 1, G], q[hi - lo + 1, G, 6], cand[hi - lo, G, G])`` ->
+#: ok[hi - lo, G, G]: whether the move of step e (lo <= e < hi) from node a at e to node b at
+#: e + 1 (rotations ph, rad, joints q, rad) keeps the rules the route must keep during its
+#: moves (the path reference's check at the quarters of each move,
+#: :func:`rapidgen.fit.reference.edge_move_check`), computed where ``cand`` (False elsewhere).
+MoveCheck = Callable[[int, int, FloatArray, FloatArray, NDArray[np.bool_]], NDArray[np.bool_]]
+
 
 @dataclass(frozen=True)
 class CornerRules:
@@ -120,7 +127,8 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
                  cap: float | None = None, allow: FloatArray | None = None, *,
                  step: float = refine.REFINE_STEP,
                  half_width: float = refine.REFINE_HALF_WIDTH,
-                 loss_cost: float = SPEED_LOSS_COST, reach: int | None = REACH) -> FloatArray:
+                 loss_cost: float = SPEED_LOSS_COST, reach: int | None = REACH,
+                 moves: MoveCheck | None = None) -> FloatArray:
     """The route phi[N] (rad, continuous) on branch cfx through s[N, 5] (m, rad) chosen again
     within +-``half_width`` (rad) of ``phi`` on a grid of ``step`` (rad) with the controller's
     corners in view (module docstring). ``dt[N - 1]`` (s): the time between neighbours at the
@@ -130,7 +138,8 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
     (rad) the per-axis motion allowance (both: not above them unless ``phi``'s step was);
     ``loss_cost``: the price of the speed lost (:data:`SPEED_LOSS_COST`); ``reach``: how many
     points each way of a corner or step the controller slows for on the given route the
-    route may leave it (None: everywhere, :data:`REACH`)."""
+    route may leave it (None: everywhere, :data:`REACH`); ``moves``: the rules every move
+    keeps during it (:data:`MoveCheck`; None: only the margin, half way)."""
     s = np.asarray(s, dtype=float)
     phi = np.asarray(phi, dtype=float)
     n = s.shape[0]
@@ -189,11 +198,16 @@ def corner_route(task: Task, s: FloatArray, phi: FloatArray, cfx: int, dt: Float
         if cap is not None:
             rate = np.linalg.norm(dq, axis=-1) / d
             ok &= rate <= np.maximum(cap, rate_in[lo:hi])[:, None, None] * (1 + 1e-9)
-        # Half way between neighbours (s and phi linear, as the controller moves) in margin.
-        s_mid = 0.5 * (s[lo:hi] + s[lo + 1:hi + 1])
-        ph_mid = 0.5 * (ph[lo:hi, :, None] + ph[lo + 1:hi + 1, None, :])
-        q_mid = task.ik(s_mid[:, None, None, :], ph_mid, cfx)
-        ok &= kinematics.within_limits(robot, q_mid, margin)
+        if moves is not None:
+            # (only the edges a route can use: both nodes open, the other rules kept)
+            live = np.isfinite(node[lo:hi])[:, :, None] & np.isfinite(node[lo + 1:hi + 1])[:, None]
+            ok &= moves(lo, hi, ph[lo:hi + 1], q[lo:hi + 1], ok & live)
+        else:
+            # Half way between neighbours (s and phi linear, as the controller moves) in margin.
+            s_mid = 0.5 * (s[lo:hi] + s[lo + 1:hi + 1])
+            ph_mid = 0.5 * (ph[lo:hi, :, None] + ph[lo + 1:hi + 1, None, :])
+            q_mid = task.ik(s_mid[:, None, None, :], ph_mid, cfx)
+            ok &= kinematics.within_limits(robot, q_mid, margin)
         ok[:, c0, c0] = True
         vel = dq / d[..., None]
         u_ratio = np.max(np.abs(vel) / qd, axis=-1)

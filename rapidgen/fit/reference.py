@@ -23,7 +23,7 @@ dt (s), joint speeds rad/s.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -1003,6 +1003,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                                        smooth_length, dt, qdot_cap, keep)
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, keep,
                         fine=fine)
+    final_rules = MoveRules(margin=margin, dt=dt, cap=cap_moves,
+                            speeds=None if stage >= 2 and relax is None else (relax or 1.0),
+                            allow=rule, own=base_sub if rule is not None else None)
     if ease:
         # The route chosen again about the smoothed one with the controller's corners in
         # view (rapidgen.fit.corners), at the programmed speed and EASE_SPEED_FACTOR times it,
@@ -1011,19 +1014,21 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         # Both within one EASE_U_COST of the smoothed route's U at every point.
         from rapidgen.fit import corners
 
+        # Both keep the rules during every move as the grid route does (what _keep_moves
+        # below would otherwise put back, leaving a kink where it does).
+        limits = move_limits(task, s, grid_phi, cfx, final_rules)
         U_smooth = task.manipulability(np.nan_to_num(task.ik(s, phi, cfx)))
         phi = corners.corner_route(task, s, phi, cfx, dt, margin, w,
-                                   corner_rules(task, margin), qdot_cap, keep)
+                                   corner_rules(task, margin), qdot_cap, keep,
+                                   moves=edge_move_check(task, s, cfx, final_rules, limits))
         f = EASE_SPEED_FACTOR
         phi = ease_corners(task, s, phi, cfx, margin, dt / f,
                            None if qdot_cap is None else f * qdot_cap, allow=keep,
-                           U_ref=U_smooth)
+                           U_ref=U_smooth,
+                           moves=route_move_check(task, s, cfx, final_rules, limits))
     # The smoothing and the easing check their steps from point to point: where either
     # makes a move break during it a rule the grid route keeps there (or break it further),
     # the grid route's rotations come back at both ends of that move.
-    final_rules = MoveRules(margin=margin, dt=dt, cap=cap_moves,
-                            speeds=None if stage >= 2 and relax is None else (relax or 1.0),
-                            allow=rule, own=base_sub if rule is not None else None)
     phi = _keep_moves(task, s, phi, grid_phi, cfx, final_rules)
     W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
@@ -1575,10 +1580,72 @@ def corner_rules(task: Task, margin: float) -> Any:
         limit_share=CONTROLLER_LIMIT_SHARE)
 
 
+def move_limits(task: Task, s: FloatArray, base: FloatArray, cfx: int, rules: MoveRules
+                ) -> tuple[FloatArray, FloatArray]:
+    """(hard[N - 1], cap[N - 1]): per move, how far a route through s[N, 5] may break
+    ``rules`` during it (:func:`_sub_steps`' ratios) where the route ``base[N]`` (rad) on
+    branch cfx is the one it was made from: HELD_RATIO and 1 (+ MOVE_TOL), or ``base``'s own
+    move where that breaks them more (what :func:`_keep_moves` puts back)."""
+    hard_b, cap_b = _moves_excess(task, s, base, cfx, rules)
+    return np.maximum(hard_b, HELD_RATIO), np.maximum(cap_b, 1 + MOVE_TOL)
+
+
+def edge_move_check(task: Task, s: FloatArray, cfx: int, rules: MoveRules,
+                    limits: tuple[FloatArray, FloatArray]) -> Any:
+    """The move check of :func:`rapidgen.fit.corners.corner_route` (its ``MoveCheck``): for
+    the steps lo..hi - 1 of s[N, 5] (m, rad), the nodes ph[hi - lo + 1, G] (rad) with joints
+    q[hi - lo + 1, G, 6] (rad) on branch cfx, ok[hi - lo, G, G] where the move from node a to
+    node b keeps ``rules`` during it (s and phi linear, at MOVE_CHECK of the way) within
+    ``limits`` (:func:`move_limits`). The programme then chooses no route that
+    :func:`_keep_moves` would put back (a point put back to the grid route leaves a kink:
+    seeded panel 36, the corner route's cap 1.0027 during one move, its grid route's 1.0005,
+    both ends put back up to 4 deg)."""
+    lim_h, lim_c = (np.asarray(x, dtype=float) for x in limits)
+    u = np.asarray(MOVE_CHECK, dtype=float)
+
+    def check(lo: int, hi: int, ph: FloatArray, q: FloatArray, cand: NDArray[np.bool_]
+              ) -> NDArray[np.bool_]:
+        out = np.zeros(cand.shape, dtype=bool)
+        ee, ia, ib = np.nonzero(cand)
+        if ee.size == 0:
+            return out
+        e = lo + ee
+        su = s[e, None, :] * (1 - u[:, None]) + s[e + 1, None, :] * u[:, None]   # [P, M, 5]
+        pu = ph[ee, ia, None] * (1 - u) + ph[ee + 1, ib, None] * u                # [P, M]
+        chain = np.concatenate([q[ee, ia][:, None], task.ik(su, pu, cfx),
+                                q[ee + 1, ib][:, None]], axis=1)                  # [P, M + 2, 6]
+        hard, cap = _sub_steps(task.robot, chain, rules, *rules.at(e))
+        with np.errstate(invalid="ignore"):
+            out[ee, ia, ib] = (hard <= lim_h[e]) & (cap <= lim_c[e])
+        return out
+
+    return check
+
+
+def route_move_check(task: Task, s: FloatArray, cfx: int, rules: MoveRules,
+                     limits: tuple[FloatArray, FloatArray]
+                     ) -> Callable[[FloatArray, NDArray[np.int64]], NDArray[np.bool_]]:
+    """``check(phi[N], e[E])`` -> ok[E]: whether the moves e -> e + 1 of the route phi (rad) on
+    branch cfx through s[N, 5] keep ``rules`` during them within ``limits``
+    (:func:`move_limits`), the check of :func:`ease_corners`' ``moves``."""
+    lim_h, lim_c = (np.asarray(x, dtype=float) for x in limits)
+
+    def check(phi: FloatArray, e: NDArray[np.int64]) -> NDArray[np.bool_]:
+        e = np.asarray(e, dtype=np.int64)
+        hard, cap = _sub_steps(task.robot, _move_chain(task, s, phi, cfx, e), rules,
+                               *rules.at(e))
+        with np.errstate(invalid="ignore"):
+            return np.asarray((hard <= lim_h[e]) & (cap <= lim_c[e]), dtype=bool)
+
+    return check
+
+
 def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: float,
                  dt: FloatArray, cap: float | None = None, radius: float = ZONE_RADIUS,
                  rounds: int = EASE_ROUNDS, allow: FloatArray | None = None,
-                 U_ref: FloatArray | None = None) -> FloatArray:
+                 U_ref: FloatArray | None = None,
+                 moves: Callable[[FloatArray, NDArray[np.int64]], NDArray[np.bool_]] | None
+                 = None) -> FloatArray:
     """The route phi[N] (rad) on branch cfx with its corners eased where the controller would
     slow down for them: where a corner's joint acceleration (:func:`corner_accelerations`, at
     the programmed speed) exceeds an axis's (the controller's limits as
@@ -1588,7 +1655,11 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
     every axis ``margin`` (rad) inside its range and, given ``cap`` (rad/s), no step's joint
     speed norm above the cap unless it was before (``U_ref[N]``: the U that budget is taken
     from, default the route's as given); given ``allow[N - 1, 6]`` (rad,
-    :func:`motion_allowance`), no axis's step above its allowance unless it was before. Every
+    :func:`motion_allowance`), no axis's step above its allowance unless it was before; given
+    ``moves`` (:func:`route_move_check`), no move that breaks the rules during it (a route
+    eased onto the margin's edge at its points left it by 0.001 deg a quarter of the way
+    between two, seeded panel 3013, and the grid route put back there made a corner 2.2x an
+    axis acceleration at v1000). Every
     corner is eased towards the controller's own limits, also where the best baseline's
     corner is as hard (measured: relaxing the rule to the baseline's corner there made panel
     36 slower at v1000, 0.55 against 0.50 of the path). Corners the path's own geometry makes (a
@@ -1626,6 +1697,11 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
         if cap is not None or allow is not None:
             fast = _steps_faster(q_t, q, dt, cap, allow)
             ok &= ~(fast[idx - 1] | fast[idx])
+        if moves is not None:
+            e_near = np.unique(np.concatenate([idx - 1, idx]))
+            broke = np.zeros(n - 1, dtype=bool)
+            broke[e_near] = ~moves(trial, e_near)
+            ok &= ~(broke[idx - 1] | broke[idx])
         ex_t = excess(q_t)
         # A change is kept where the corners around it get no worse in total.
         ok &= (ex_t[idx - 1] + ex_t[idx] + ex_t[idx + 1]
@@ -1636,12 +1712,17 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
         prev_out, prev_q = out.copy(), q.copy()
         out[keep] = trial[keep]
         q[keep] = q_t[keep]
-        if cap is not None or allow is not None:
+        if cap is not None or allow is not None or moves is not None:
             # The changes were checked together; with some of them left out a step between
             # a kept and a dropped one can still turn faster than the cap or an axis's
-            # allowance: put those back.
-            for _ in range(8):
-                over = np.flatnonzero(_steps_faster(q, prev_q, dt, cap, allow))
+            # allowance, or break the rules during its move: put those back (a move between
+            # two points put back is the previous round's, which keeps them).
+            for _ in range(n):
+                over = (np.flatnonzero(_steps_faster(q, prev_q, dt, cap, allow))
+                        if cap is not None or allow is not None else np.zeros(0, np.int64))
+                if moves is not None:
+                    e_near = np.unique(np.clip(np.concatenate([keep - 1, keep]), 0, n - 2))
+                    over = np.union1d(over, e_near[~moves(out, e_near)])
                 if over.size == 0:
                     break
                 back = np.unique(np.concatenate([over, over + 1]))
