@@ -1025,7 +1025,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         phi = ease_corners(task, s, phi, cfx, margin, dt / f,
                            None if qdot_cap is None else f * qdot_cap, allow=keep,
                            U_ref=U_smooth,
-                           moves=route_move_check(task, s, cfx, final_rules, limits))
+                           moves=route_move_check(task, s, cfx, final_rules, limits),
+                           factors=tuple(g / f for g in corner_rules(task, margin).factors))
     # The smoothing and the easing check their steps from point to point: where either
     # makes a move break during it a rule the grid route keeps there (or break it further),
     # the grid route's rotations come back at both ends of that move.
@@ -1645,7 +1646,7 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
                  rounds: int = EASE_ROUNDS, allow: FloatArray | None = None,
                  U_ref: FloatArray | None = None,
                  moves: Callable[[FloatArray, NDArray[np.int64]], NDArray[np.bool_]] | None
-                 = None) -> FloatArray:
+                 = None, factors: tuple[float, ...] | None = None) -> FloatArray:
     """The route phi[N] (rad) on branch cfx with its corners eased where the controller would
     slow down for them: where a corner's joint acceleration (:func:`corner_accelerations`, at
     the programmed speed) exceeds an axis's (the controller's limits as
@@ -1659,7 +1660,12 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
     ``moves`` (:func:`route_move_check`), no move that breaks the rules during it (a route
     eased onto the margin's edge at its points left it by 0.001 deg a quarter of the way
     between two, seeded panel 3013, and the grid route put back there made a corner 2.2x an
-    axis acceleration at v1000). Every
+    axis acceleration at v1000); given ``factors`` (multiples of the speed ``dt`` is taken
+    at), a change is kept where it lowers the speed the controller loses at the corners
+    around it at those speeds (``1 - 1/sqrt(L)`` summed, the price of
+    :func:`rapidgen.fit.corners.corner_route`) instead of the excess at ``dt``'s alone (seeded
+    panel 3021: eased for v1000 alone, the corner at target 71 went from 1.41x to 1.79x an
+    axis acceleration at v500). Every
     corner is eased towards the controller's own limits, also where the best baseline's
     corner is as hard (measured: relaxing the rule to the baseline's corner there made panel
     36 slower at v1000, 0.55 against 0.50 of the path). Corners the path's own geometry makes (a
@@ -1672,10 +1678,17 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
     acc_max = np.asarray(task.robot.qdd_max, dtype=float) * CONTROLLER_LIMIT_SHARE
 
     def excess(q: FloatArray) -> FloatArray:
-        """Per point: how far its corner's acceleration exceeds the limits (0: within)."""
+        """Per point: how far its corner's acceleration exceeds the limits (0: within), or
+        with ``factors`` the speed its corner costs at them."""
         a = np.abs(corner_accelerations(s, q, dt, radius)) / acc_max
+        L = np.nan_to_num(np.max(a, axis=1), nan=np.inf)
         out = np.zeros(n)
-        out[1:-1] = np.nan_to_num(np.max(a, axis=1) - 1.0, nan=np.inf).clip(min=0.0)
+        if factors is None:
+            out[1:-1] = (L - 1.0).clip(min=0.0)
+        else:
+            from rapidgen.fit.corners import speed_loss
+
+            out[1:-1] = sum(speed_loss(g * g * L, 0.5) for g in factors)
         return out
 
     out = np.asarray(phi, dtype=float).copy()
