@@ -92,13 +92,29 @@ def _objectives(task: Task, s: np.ndarray, phi_in: np.ndarray, offs: np.ndarray,
     hot[1:-1] |= c_in > 0
     hot[:-1] |= s_in > 0
     hot[1:] |= s_in > 0
+    # The ramps from and to standstill on the first and last step: at the TCP's acceleration
+    # unless an axis's (qdd_i ds / |dq_i|) is less.
+    lim = Limits.of(ROBOT)
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    tcp = lim.tcp_acc_max * lim.margin
+
+    def ramp(dq: np.ndarray, e: int) -> np.ndarray:
+        a = np.min(lim.qdd_max * lim.margin * ds[e] / np.maximum(dq, 1e-12), axis=-1)
+        return np.minimum(a, tcp)
+
     if reach is not None:
         near = np.array([hot[max(i - reach, 0):i + reach + 1].any() for i in range(n)])
         bad |= np.any(~near[None, :] & (routes != c0), axis=1)
-    # The first and last step: no axis further than on the given route's.
+    # The first and last step: no axis further than on the given route's; the share of the
+    # step the ramp runs beyond the TCP's own ramp, at the programmed speed and twice it, is
+    # speed lost.
+    ramp_cost = np.zeros(routes.shape[0])
     for e in (0, n - 2):
+        a = ramp(d[:, e], e)
         ends = np.all(d[:, e] <= d_in[e] * (1 + 1e-9) + 1e-12, axis=-1)
         bad |= ~ends & ~((routes[:, e] == c0) & (routes[:, e + 1] == c0))
+        v = ds[e] / dt[e]
+        ramp_cost += sum((f * v) ** 2 for f in (1.0, 2.0)) * 0.5 * (1 / a - 1 / tcp) / ds[e]
     rate, rate_in = np.linalg.norm(d, axis=-1) / dt, np.linalg.norm(d_in, axis=-1) / dt
     ok = (rate <= np.maximum(cap, rate_in) * (1 + 1e-9)) & np.all(
         d <= np.maximum(allow, d_in) * (1 + 1e-9), axis=-1)
@@ -110,7 +126,7 @@ def _objectives(task: Task, s: np.ndarray, phi_in: np.ndarray, offs: np.ndarray,
     same = (routes[:, :-1] == c0) & (routes[:, 1:] == c0)
     bad |= ~np.all(ok | same, axis=1)
     total = np.sum(np.where(np.isfinite(cost), cost, 0.0), axis=1)
-    total = total + loss_cost * _slowdown(s, q, dt)
+    total = total + loss_cost * (_slowdown(s, q, dt) + ramp_cost)
     return np.asarray(np.where(bad, np.inf, total), dtype=float)
 
 

@@ -25,7 +25,9 @@ standstill runs longer than the TCP's own, where an axis's acceleration holds it
 node within the axis margin and within ``EASE_U_COST`` of the given route's U at that point,
 no step's joint speed norm above the cap or an axis's motion above its allowance unless the
 given route's was, and every move between neighbours in margin half way (the controller moves
-linearly). The given route keeps every rule, so a route always exists.
+linearly), or, given the path reference's move check (``moves``), keeping during each move
+the rules its grid route keeps (else the path reference puts grid points back there, kinks
+the controller slows for). The given route keeps every rule, so a route always exists.
 
 Units: s (m, rad), phi (rad, continuous), q (rad), dt (s), joint speeds rad/s.
 """

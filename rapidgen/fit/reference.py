@@ -1661,11 +1661,15 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
     eased onto the margin's edge at its points left it by 0.001 deg a quarter of the way
     between two, seeded panel 3013, and the grid route put back there made a corner 2.2x an
     axis acceleration at v1000); given ``factors`` (multiples of the speed ``dt`` is taken
-    at), a change is kept where it lowers the speed the controller loses at the corners
-    around it at those speeds (``1 - 1/sqrt(L)`` summed, the price of
-    :func:`rapidgen.fit.corners.corner_route`) instead of the excess at ``dt``'s alone (seeded
-    panel 3021: eased for v1000 alone, the corner at target 71 went from 1.41x to 1.79x an
-    axis acceleration at v500). Every
+    at), a change is kept where it lowers the speed the controller loses below HELD_SHARE at
+    the corners around it at those speeds (``1 - 1/(HELD_SHARE sqrt(L))`` where positive,
+    summed: the price of :func:`rapidgen.fit.corners.corner_route`), and only corners the
+    controller takes below that share are eased, instead of the excess at ``dt``'s speed
+    alone (seeded panel 3013 at v1000: the easing traded corners at 1.05-1.14x an axis
+    acceleration, where the controller holds 94-98 % of the speed, for one at 1.21x, and the
+    program was slow on 8.3 % of the path against the best baseline's 6.3 %; with this rule
+    5.3 %; the corner programme keeps pricing every share lost: priced below 95 % too it left
+    panel 6004 slow on 5.7 % of the path at v500 against 1.7 %). Every
     corner is eased towards the controller's own limits, also where the best baseline's
     corner is as hard (measured: relaxing the rule to the baseline's corner there made panel
     36 slower at v1000, 0.55 against 0.50 of the path). Corners the path's own geometry makes (a
@@ -1688,7 +1692,7 @@ def ease_corners(task: Task, s: FloatArray, phi: FloatArray, cfx: int, margin: f
         else:
             from rapidgen.fit.corners import speed_loss
 
-            out[1:-1] = sum(speed_loss(g * g * L, 0.5) for g in factors)
+            out[1:-1] = sum(speed_loss(HELD_SHARE ** 2 * g * g * L, 0.5) for g in factors)
         return out
 
     out = np.asarray(phi, dtype=float).copy()
