@@ -99,8 +99,11 @@ def test_the_reference_holds_v1000_where_the_best_constant_does(monkeypatch: pyt
     _, _, run0, _, _ = _reference_and_const(37)
     ref0 = _make("reference", task, s, run0.targets.phi, run0.targets.cfx)
     slow0 = cycle.strategy_cycle(ref0, TOOL.tframe, ROBOT, 1000.0, "z10").share_slow
-    # (0.05 before the corner programme of rapidgen.fit.corners, which relieves some of it.)
-    assert slow0 > fig["const"].share_slow + 0.02
+    # (0.05 over the constant's before the corner programme of rapidgen.fit.corners, 0.02
+    # before the corner easing priced below 95 % of the speed, which relieve some of it: now
+    # 34.2 % of the path against the constant's 33.2 % and 27.7 % with the rule.)
+    assert slow0 > fig["const"].share_slow
+    assert slow0 > fig["reference"].share_slow + 0.02
 
 
 def test_the_programs_steps_keep_the_rule_or_the_references_own() -> None:

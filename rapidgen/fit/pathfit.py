@@ -959,7 +959,12 @@ class _ProgramRules:
                     tgt = np.sign(v0[act] + Ga @ (z_new - z)) * bnd[act]
                     M = M0 + RULE_WEIGHT * Ga.T @ Ga
                     rhs = gN + lam * D0 @ z + RULE_WEIGHT * Ga.T @ (tgt - v0[act] + Ga @ z)
-                    z_new = np.linalg.solve(M + 1e-12 * np.eye(m), rhs)
+                    try:
+                        z_new = np.linalg.solve(M + 1e-12 * np.eye(m), rhs)
+                    except np.linalg.LinAlgError:
+                        # An exactly singular system (a rule row that no coefficient moves,
+                        # seeded panel 5021's targets 50-85): its least-squares step.
+                        z_new = np.linalg.lstsq(M, rhs, rcond=None)[0]
                     new_act = np.abs(v0 + G @ (z_new - z)) > bnd
                     if np.array_equal(new_act, act):
                         break
