@@ -338,6 +338,8 @@ HELD_RATIO = (1 + MOVE_TOL) / HELD_SHARE
 SPEED_PENALTY = 10000.0
 #: Edges between neighbouring columns computed at once (bounds the memory of the check).
 EDGE_BLOCK = 32
+#: Bytes of edge costs :func:`path_reference` keeps across the rounds of its move check.
+EDGE_CACHE_BYTES = 256 * 2**20
 #: Points of the path whose nodes are computed at once (bounds the memory of a long path).
 CHUNK = 256
 #: Lower bound of the norm of dq/dphi (rad/rad): J_w n = z_tcp with unit z and columns of J_w
@@ -695,6 +697,14 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         return ladder.band(band_for(band_cap, speeds) if stage < 2
                            else min(widen * band_for(None), n_grid // 2))
 
+    # The edge costs of a ladder without the rounds' bans, per branch, kept across the rounds
+    # of :func:`checked` (each round solves one branch again with a few more edges banned:
+    # computing every edge again made seeded panel 46's reference 25 s, 17 ladders of the
+    # whole path); within EDGE_CACHE_BYTES, the oldest rules' dropped first.
+    edge_store: dict[tuple[Any, ...], dict[int, tuple[NDArray[np.float32], NDArray[np.bool_]]]] = {}
+    # The nodes too, where the path is one chunk (a longer path's are loaded chunk by chunk).
+    node_memo: dict[tuple[int, ...], _Nodes] = {}
+
     def run(stage: int, band_cap: float | None, widen: int = 1,
             branches: tuple[int, ...] = branches, cap_slack: bool = _cap_slack,
             fast: bool = False, speeds: float | None = None,
@@ -706,11 +716,29 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         speeds allow (at most half a turn). ``banned``: per step and branch (cfx), costs added
         to its edges ([G, K] in the pull form of :func:`ladder.solve`, inf: not allowed;
         :func:`_step_bans`)."""
-        nodes = _Nodes(task, s, phis, margin, branches, w)
+        nodes = node_memo.get(branches) if n <= CHUNK else None
+        if nodes is None:
+            nodes = _Nodes(task, s, phis, margin, branches, w)
+            if n <= CHUNK:
+                node_memo[branches] = nodes
         offs = offsets(stage, band_cap, widen, speeds)
         qd_run = qd if speeds is None else qd * speeds
         G = n_grid
         src = np.mod(np.arange(G)[:, None] - offs[None, :], G)
+        key = (stage, band_cap, widen, cap_slack, fast, speeds)
+        per_branch = 4 * max(n - 1, 0) * G * offs.size
+        store: dict[int, tuple[NDArray[np.float32], NDArray[np.bool_]]] | None = None
+        if per_branch * len(branches) <= EDGE_CACHE_BYTES:
+            store = edge_store.setdefault(key, {})
+            used = sum(a.nbytes for v in edge_store.values() for a, _ in v.values())
+            for old in [k for k in edge_store if k != key]:
+                if used + per_branch * len(branches) <= EDGE_CACHE_BYTES:
+                    break
+                used -= sum(a.nbytes for a, _ in edge_store.pop(old).values())
+            for cfx in branches:
+                if cfx not in store:
+                    store[cfx] = (np.zeros((max(n - 1, 0), G, offs.size), dtype=np.float32),
+                                  np.zeros(max(n - 1, 0), dtype=bool))
 
         cache: dict[str, Any] = {"lo": 0, "hi": 0, "ok": None}
 
@@ -718,12 +746,15 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             """Cost of the edges e -> e + 1 for e in [lo, hi) (0 within the limits, a penalty,
             inf not allowed), pull form: [hi - lo, B, G, K]."""
             m = hi - lo
+            if store is not None and all(store[c][1][lo:hi].all() for c in branches):
+                out = np.stack([store[c][0][lo:hi] for c in branches], axis=1)
+                return with_bans(out, lo, hi)
             out = np.full((m, len(branches), G, offs.size), np.inf, dtype=np.float32)
             fin = np.stack([np.isfinite(nodes.column_any(e)).any(axis=1)
                             for e in range(lo, hi + 1)])              # [m + 1, B]
             alive = np.flatnonzero((fin[:-1] & fin[1:]).any(axis=0))
             if alive.size == 0:
-                return out
+                return with_bans(out, lo, hi)
             qa = np.stack([nodes.joints(e)[alive] for e in range(lo, hi)]).astype(np.float32)
             qb = np.stack([nodes.joints(e + 1)[alive] for e in range(lo, hi)]).astype(
                 np.float32)                                            # [m, b, G, 6]
@@ -734,6 +765,17 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             al = fast_allow[lo:hi][:, None, None, None, :] if fast else None
             out[:, alive] = edge_cost(dq, slack, d, qd_run, qdot_cap, stage,
                                       cap_slack=cap_slack, allow=al)
+            if store is not None:
+                for b, c in enumerate(branches):
+                    store[c][0][lo:hi] = out[:, b]
+                    store[c][1][lo:hi] = True
+            return with_bans(out, lo, hi)
+
+        def with_bans(out: NDArray[np.float32], lo: int, hi: int) -> NDArray[np.float32]:
+            """The block ``out`` of edges lo..hi with the bans added."""
+            if not banned:
+                return out
+            out = out.copy()
             for e in range(lo, hi):
                 for b, cfx in enumerate(branches):
                     extra = banned.get(e, {}).get(cfx) if banned else None
@@ -767,18 +809,26 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         (the cap's: penalised, :func:`_step_bans`) and that branch's route computed again (the
         others' are unchanged), at most MOVE_ROUNDS times per branch. Where taking them out
         leaves a branch no route (the 2-deg grid cannot follow one that keeps the rules during
-        every move), its route before that round stays, no longer changed. Returns the result
-        over ``on`` and whether its winner keeps the hard rules during every move."""
+        every move), or its rounds end with a move still breaking them, the next best branch
+        is checked in the same way (seeded panel 5007 at 2x: the best branch had none, the
+        brute-force optimum's branch one). Returns the result over ``on`` and whether its
+        winner keeps the hard rules during every move; where one does, the branches that
+        failed have no route in it (blocked at the first point the rounds left unreached, or
+        the first move still breaking them); where none does, each branch's route before its
+        last round, as it was."""
         bans: Bans = {}
         got = solve(bans, on)
         total, index, steps = got.total.copy(), got.index.copy(), got.steps.copy()
         blocked = got.blocked.copy()
         rounds = np.zeros(len(on), dtype=np.int64)
+        failed = np.zeros(len(on), dtype=bool)
+        fail_at = np.full(len(on), -1, dtype=np.int64)
         while True:
             res_c = ladder.LadderResult(index=index, steps=steps, total=total, blocked=blocked)
-            if not np.any(np.isfinite(total)):
+            open_t = np.where(failed, np.inf, total)
+            if not np.any(np.isfinite(open_t)):
                 return res_c, False
-            k = int(np.argmin(total))
+            k = int(np.argmin(open_t))
             cfx = int(on[k])
             hard, cap = _moves_excess(task, s, route_of(res_c, k), cfx, rules)
             bad = np.flatnonzero((hard > HELD_RATIO) | (cap > 1 + MOVE_TOL))
@@ -787,15 +837,24 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             near = np.unique(np.clip(np.concatenate([bad - 1, bad, bad + 1]), 0, n - 2))
             new = np.asarray([e for e in near if cfx not in bans.get(int(e), {})],
                              dtype=np.int64)
-            if bad.size == 0 or new.size == 0 or rounds[k] >= MOVE_ROUNDS:
-                return res_c, bool(np.all(hard <= HELD_RATIO))
+            hard_ok = bool(np.all(hard <= HELD_RATIO))
+            if bad.size == 0 or (hard_ok and (new.size == 0 or rounds[k] >= MOVE_ROUNDS)):
+                out_t = np.where(failed, np.inf, total)
+                out_b = np.where(failed, fail_at, blocked)
+                return ladder.LadderResult(index=index, steps=steps, total=out_t,
+                                           blocked=out_b), True
+            if new.size == 0 or rounds[k] >= MOVE_ROUNDS:
+                failed[k] = True
+                fail_at[k] = int(np.flatnonzero(~(hard <= HELD_RATIO))[0])
+                continue
             rounds[k] += 1
             for e, c in zip(new, _step_bans(task, s, new, phis, offs, cfx, rules),
                             strict=True):
                 bans.setdefault(int(e), {})[cfx] = c
             sub = solve(bans, (cfx,))
             if not math.isfinite(float(sub.total[0])):
-                rounds[k] = MOVE_ROUNDS
+                failed[k] = True
+                fail_at[k] = int(sub.blocked[0])
                 continue
             total[k], index[k], steps[k] = sub.total[0], sub.index[0], sub.steps[0]
             blocked[k] = sub.blocked[0]
