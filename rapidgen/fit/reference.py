@@ -338,7 +338,8 @@ HELD_RATIO = (1 + MOVE_TOL) / HELD_SHARE
 SPEED_PENALTY = 10000.0
 #: Edges between neighbouring columns computed at once (bounds the memory of the check).
 EDGE_BLOCK = 32
-#: Bytes of edge costs :func:`path_reference` keeps across the rounds of its move check.
+#: Bytes of edge costs :func:`path_reference` keeps across the rounds of its move check (0:
+#: none, and the nodes are computed again for every ladder too).
 EDGE_CACHE_BYTES = 256 * 2**20
 #: Points of the path whose nodes are computed at once (bounds the memory of a long path).
 CHUNK = 256
@@ -716,10 +717,11 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         speeds allow (at most half a turn). ``banned``: per step and branch (cfx), costs added
         to its edges ([G, K] in the pull form of :func:`ladder.solve`, inf: not allowed;
         :func:`_step_bans`)."""
-        nodes = node_memo.get(branches) if n <= CHUNK else None
+        memo = n <= CHUNK and EDGE_CACHE_BYTES > 0
+        nodes = node_memo.get(branches) if memo else None
         if nodes is None:
             nodes = _Nodes(task, s, phis, margin, branches, w)
-            if n <= CHUNK:
+            if memo:
                 node_memo[branches] = nodes
         offs = offsets(stage, band_cap, widen, speeds)
         qd_run = qd if speeds is None else qd * speeds
