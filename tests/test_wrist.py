@@ -59,7 +59,7 @@ def _move_ratio(task: Task, s: np.ndarray, phi: np.ndarray, cfx: int, dt: np.nda
     lim = factor * np.asarray(ROBOT.qd_max)[None, None, :] * (dt[:, None, None] * 0.25)
     ratio = np.max(d / lim, axis=(1, 2))
     inside = kinematics.within_limits(ROBOT, q[:, 1:-1], reference.HARD_MARGIN).all(axis=1)
-    return np.where(np.isfinite(ratio), ratio, np.inf), inside
+    return np.where(np.isfinite(ratio), ratio, np.inf), np.asarray(inside, dtype=bool)
 
 
 def test_a_branch_the_rounds_leave_without_route_hands_over_to_the_next(
