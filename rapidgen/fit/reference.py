@@ -1322,6 +1322,8 @@ def _step_bans(task: Task, s: FloatArray, steps: NDArray[np.int64], phis: FloatA
     check), ``CAP_PENALTY`` times the sub-step's ratio to the cap where it is above the cap, 0
     elsewhere. With ``nodes_in``, also inf on the edges from or to a node out of the margin
     (no route uses them; their moves are not computed)."""
+    from rapidgen.robot import kinematics
+
     G = phis.size
     step = 2 * math.pi / G
     e = np.asarray(steps, dtype=np.int64)
@@ -1336,8 +1338,6 @@ def _step_bans(task: Task, s: FloatArray, steps: NDArray[np.int64], phis: FloatA
     whole = np.abs(_joint_diff(q1 - q0))
     cand = np.isfinite(whole).all(axis=-1)
     if nodes_in:
-        from rapidgen.robot import kinematics
-
         ok = kinematics.within_limits(task.robot, q_ab, rules.margin)          # [2, E, G]
         cand &= ok[0][:, src] & ok[1][:, :, None]
     with np.errstate(invalid="ignore"):
@@ -1352,10 +1352,44 @@ def _step_bans(task: Task, s: FloatArray, steps: NDArray[np.int64], phis: FloatA
     if ee.size == 0:
         return out
     u = np.asarray(MOVE_CHECK)
-    su = s[e[ee]][:, None, :] * (1 - u[:, None]) + s[e[ee] + 1][:, None, :] * u[:, None]
-    pu = phis[src[jn, kk]][:, None] + u[None, :] * (offs[kk] * step)[:, None]  # [P, M]
-    mid = task.ik(su, pu, cfx)                                              # [P, M, 6]
-    chain = np.concatenate([q0[ee, jn, kk][:, None], mid, q1[ee, jn, kk][:, None]], axis=1)
+    # The middle point first: a move whose middle point is out of the margin or of reach, or
+    # whose half before or after it moves an axis more than that half's sub-steps together
+    # allow, breaks the rules whatever its other points (a sub-step's limit times the rules'
+    # ratio bounds its motion, and the motions of a half's sub-steps sum to at least the
+    # half's); its other points are not computed (seeded panel 46: the move checks at 8x
+    # were 40 % of its reference's time).
+    h = u.size // 2
+    frac = np.diff(np.concatenate([[0.0], u, [1.0]]))
+    s_m = s[e[ee]] * (1 - u[h]) + s[e[ee] + 1] * u[h]
+    q_m = task.ik(s_m, phis[src[jn, kk]] + u[h] * (offs[kk] * step), cfx)   # [P, 6]
+    qa, qb = q0[ee, jn, kk], q1[ee, jn, kk]
+    keep = kinematics.within_limits(task.robot, q_m, rules.margin)
+    halves = (np.abs(_joint_diff(q_m - qa)), np.abs(_joint_diff(qb - q_m)))
+    parts = (slice(0, h + 1), slice(h + 1, None))
+    bound = HELD_RATIO * (1 + 1e-9)
+    with np.errstate(invalid="ignore"):
+        if rules.speeds is not None:
+            lim = rules.speeds * np.asarray(task.robot.qd_max, dtype=float) * dt[ee][:, None]
+            for d_h, part in zip(halves, parts, strict=True):
+                keep &= np.all(d_h <= lim * float(frac[part].sum()) * bound, axis=-1)
+        if allow is not None:
+            lim_a = allow[ee][:, None, :] * frac[None, :, None]               # [P, M + 1, 6]
+            if own is not None:
+                lim_a = np.maximum(lim_a, own[ee])
+            for d_h, part in zip(halves, parts, strict=True):
+                keep &= np.all(d_h <= lim_a[:, part].sum(axis=1) * bound, axis=-1)
+    out[ee[~keep], jn[~keep], kk[~keep]] = np.inf
+    ee, jn, kk, q_m, qa, qb = ee[keep], jn[keep], kk[keep], q_m[keep], qa[keep], qb[keep]
+    if ee.size == 0:
+        return out
+    rest = np.asarray([i for i in range(u.size) if i != h], dtype=np.int64)
+    ur = u[rest]
+    su = s[e[ee]][:, None, :] * (1 - ur[:, None]) + s[e[ee] + 1][:, None, :] * ur[:, None]
+    pu = phis[src[jn, kk]][:, None] + ur[None, :] * (offs[kk] * step)[:, None]
+    mid = np.empty((ee.size, u.size, 6))                                    # [P, M, 6]
+    mid[:, rest] = task.ik(su, pu, cfx)
+    mid[:, h] = q_m
+    chain = np.concatenate([qa[:, None], mid, qb[:, None]], axis=1)
     hard, cap = _sub_steps(task.robot, chain, rules, dt[ee],
                            None if allow is None else allow[ee], None if own is None else own[ee])
     val = np.where(hard > HELD_RATIO, np.inf,
