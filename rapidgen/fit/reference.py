@@ -732,15 +732,19 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         store: dict[int, tuple[NDArray[np.float32], NDArray[np.bool_]]] | None = None
         if per_branch * len(branches) <= EDGE_CACHE_BYTES:
             store = edge_store.setdefault(key, {})
+            need = per_branch * sum(1 for c in branches if c not in store)
             used = sum(a.nbytes for v in edge_store.values() for a, _ in v.values())
             for old in [k for k in edge_store if k != key]:
-                if used + per_branch * len(branches) <= EDGE_CACHE_BYTES:
+                if used + need <= EDGE_CACHE_BYTES:
                     break
                 used -= sum(a.nbytes for a, _ in edge_store.pop(old).values())
-            for cfx in branches:
-                if cfx not in store:
-                    store[cfx] = (np.zeros((max(n - 1, 0), G, offs.size), dtype=np.float32),
-                                  np.zeros(max(n - 1, 0), dtype=bool))
+            if used + need > EDGE_CACHE_BYTES:
+                store = None
+            else:
+                for cfx in branches:
+                    if cfx not in store:
+                        store[cfx] = (np.zeros((max(n - 1, 0), G, offs.size), dtype=np.float32),
+                                      np.zeros(max(n - 1, 0), dtype=bool))
 
         cache: dict[str, Any] = {"lo": 0, "hi": 0, "ok": None}
 
