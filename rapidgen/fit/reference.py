@@ -760,7 +760,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         return np.asarray(phis[r.index[k, 0]] + step * np.cumsum(r.steps[k]), dtype=float)
 
     def checked(solve: Any, rules: MoveRules, offs: NDArray[np.int64],
-                on: tuple[int, ...] = branches) -> tuple[ladder.LadderResult, bool]:
+                on: tuple[int, ...] = branches, free: dict[int, FloatArray] | None = None
+                ) -> tuple[ladder.LadderResult, bool]:
         """``solve(bans, sub)`` (a LadderResult over the branches ``sub`` of ``on``) in rounds:
         where the winner's move breaks ``rules`` during it (:func:`_moves_excess`), the edges
         of that step and of the moves next to it on its branch that break them are taken out
@@ -768,16 +769,24 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         others' are unchanged), at most MOVE_ROUNDS times per branch. Where taking them out
         leaves a branch no route (the 2-deg grid cannot follow one that keeps the rules during
         every move), its route before that round stays, no longer changed. Returns the result
-        over ``on`` and whether its winner keeps the hard rules during every move."""
+        over ``on`` and whether its winner keeps the hard rules during every move. ``free``:
+        per branch whose edges were taken out, its route before (checked from point to point
+        only) is put there: the refinement's other centre (:func:`_refine_free`)."""
         bans: Bans = {}
         got = solve(bans, on)
+
+        def done(r: ladder.LadderResult, ok: bool) -> tuple[ladder.LadderResult, bool]:
+            for j in np.flatnonzero(rounds > 0) if free is not None else ():
+                if math.isfinite(float(got.total[j])):
+                    free[int(on[j])] = route_of(got, int(j))   # type: ignore[index]
+            return r, ok
         total, index, steps = got.total.copy(), got.index.copy(), got.steps.copy()
         blocked = got.blocked.copy()
         rounds = np.zeros(len(on), dtype=np.int64)
         while True:
             res_c = ladder.LadderResult(index=index, steps=steps, total=total, blocked=blocked)
             if not np.any(np.isfinite(total)):
-                return res_c, False
+                return done(res_c, False)
             k = int(np.argmin(total))
             cfx = int(on[k])
             hard, cap = _moves_excess(task, s, route_of(res_c, k), cfx, rules)
@@ -788,7 +797,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             new = np.asarray([e for e in near if cfx not in bans.get(int(e), {})],
                              dtype=np.int64)
             if bad.size == 0 or new.size == 0 or rounds[k] >= MOVE_ROUNDS:
-                return res_c, bool(np.all(hard <= HELD_RATIO))
+                return done(res_c, bool(np.all(hard <= HELD_RATIO)))
             rounds[k] += 1
             for e, c in zip(new, _step_bans(task, s, new, phis, offs, cfx, rules),
                             strict=True):
@@ -818,6 +827,15 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         frac = np.diff(np.concatenate([[0.0], MOVE_CHECK, [1.0]]))
         rate = np.linalg.norm(base_sub, axis=-1) / (dt[:, None] * frac[None, :])
         cap_moves = max(qdot_cap, float(np.max(rate)))
+    # The cap from point to point is the baseline's peak during its moves too: a step's joint
+    # speed norm from point to point is at most the largest of its sub-steps', so a route
+    # that keeps that peak during its moves turns the arm no faster than the baseline does
+    # anywhere, as the brute-force optimum takes its cap (the best constant's peak over the
+    # quarters of its moves). The baseline's peak from point to point alone held seeded panel
+    # 4016's route 20-40 deg off the optimum's over 35 targets (U 0.68 of the optimum's at
+    # its worst), where the optimum runs 1.13x that peak from point to point and keeps the
+    # peak during the moves.
+    qdot_cap = cap_moves
     rules1 = MoveRules(margin=margin, dt=dt, speeds=1.0, cap=cap_moves)
     nodes_box: list[_Nodes] = []
 
@@ -828,7 +846,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         return got
 
     rule_on = bool(n > 1 and np.all(np.isfinite(fast_allow)))
-    res, kept = checked(first, rules1, offsets(1, qdot_cap))
+    free1: dict[int, FloatArray] = {}
+    res, kept = checked(first, rules1, offsets(1, qdot_cap), free=free1)
     nodes1 = nodes_box[0]
     fast_kept = False
     if rule_on and kept and np.any(np.isfinite(res.total)):
@@ -842,9 +861,10 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                      if res.total[k] <= t_free + budget)
         rules_f = MoveRules(margin=margin, dt=dt, speeds=1.0, cap=cap_moves,
                             allow=fast_allow.astype(float), own=base_sub)
+        free_f: dict[int, FloatArray] = {}
         held, held_kept = checked(
             lambda bans, sub: run(1, qdot_cap, branches=sub, fast=True, banned=bans)[0],
-            rules_f, offsets(1, qdot_cap), near)
+            rules_f, offsets(1, qdot_cap), near, free=free_f)
         k_best = int(np.argmin(held.total))
         if held_kept and float(held.total[k_best]) <= t_free + budget:
             # The other branches keep their routes without the rule: each costs more than
@@ -856,6 +876,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             blocked[kk] = held.blocked
             res = ladder.LadderResult(index=index, steps=steps, total=total, blocked=blocked)
             fast_kept = True
+            for b_ in near:
+                free1.pop(b_, None)
+            free1.update(free_f)
     # The later stages only on the branches with a usable node at every point (the others
     # have no route at any speed); the result is put back on every branch.
     live = tuple(b for b, dead in zip(branches, nodes1.dead, strict=True) if not dead)
@@ -942,6 +965,12 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         raise _with_largest_margin(exc, task, s, dt, n_grid, margin, qdot_cap, branches)
     grid_phi = phis[res.index[b, 0]] + step * np.cumsum(res.steps[b])
     cfx = int(branches[b])
+    rule = fast_allow.astype(float) if fast_kept else None
+    # The rules the route keeps during its moves: the refinement's, the smoothing's and the
+    # easing's (:func:`_keep_moves`).
+    move_rules = MoveRules(margin=margin, dt=dt, cap=cap_moves,
+                           speeds=None if stage >= 2 and relax is None else (relax or 1.0),
+                           allow=rule, own=base_sub if rule is not None else None)
     fine: NDArray[np.bool_] | None = None   # the points the winner was refined at
     coarse_phi = grid_phi                    # and its 2-deg route
     if refine_step:
@@ -967,29 +996,53 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                                      else None),
                               speeds=relax or 1.0, own=own)
 
-        # (total, route, cfx) of every branch that has a route: the refined one where its
-        # windows have a route (it keeps the coarse pass's rules, on the finer grid, and its
-        # moves inside the margin half way), else the coarse one.
+        # (total, route, cfx, open points, centre) of every branch that has a route: the
+        # refined one where its windows have a route (it keeps the coarse pass's rules, on the
+        # finer grid, during its moves too), else the coarse one. A branch whose edges the
+        # rounds took out (the rules during the moves bind) is refined about its route before
+        # them as well, and the better of the two kept: the 2-deg route that keeps those rules
+        # can be far from the best that does (seeded panel 4016: 20-40 deg from the brute-force
+        # optimum's route over 35 targets, U there 0.68-0.97 of the optimum's, which keeps the
+        # same rules on its 1-deg grid), where the route before the rounds is near it.
+        free_routes = free1 if stage < 2 and relax is None else {}
         cands: list[tuple[float, FloatArray, int, NDArray[np.bool_] | None, FloatArray]] = []
         for k in range(len(branches)):
             t_k = float(res.total[k])
             if not math.isfinite(t_k):
                 continue
             coarse, cf = route(res, k), int(branches[k])
-            rules = rules_of(coarse, cf)
-            bound = refine.held_points(task, s, coarse, cf, rules[0], step)
-            if bound.any():
-                bound &= _held_by(task, s, coarse, cf, rules[0], step, dt, qdot_cap,
-                                  qd * (relax or 1.0))
-            wins = refine.windows(bound)
-            got = (refine.refine_route(task, s, coarse, cf, *rules, step=refine_step,
-                                       tie_unit=step, margin_between=margin, open_points=wins)
-                   if wins.any() else None)
-            cands.append((t_k, coarse, cf, None, coarse) if got is None
-                         else (got[1], got[0], cf, wins, coarse))
+            hard_c, cap_c = _moves_excess(task, s, coarse, cf, move_rules)
+            price = _move_price(task, move_rules, hard_c, cap_c)
+            best: tuple[float, FloatArray, int, NDArray[np.bool_] | None, FloatArray] = (
+                t_k, coarse, cf, None, coarse)
+            centres = [coarse]
+            base = free_routes.get(cf)
+            if base is not None and not np.allclose(base, coarse):
+                centres.append(base)
+            for j, centre in enumerate(centres):
+                rules = rules_of(centre, cf)
+                bound = refine.held_points(task, s, centre, cf, rules[0], step)
+                if bound.any():
+                    bound &= _held_by(task, s, centre, cf, rules[0], step, dt, qdot_cap,
+                                      qd * (relax or 1.0), move_rules, hard_c, cap_c)
+                if j:
+                    # Where the route before the rounds breaks the rules during its moves.
+                    h_b, c_b = _moves_excess(task, s, centre, cf, move_rules)
+                    over = np.flatnonzero(~(h_b <= np.maximum(hard_c, HELD_RATIO))
+                                          | ~(c_b <= np.maximum(cap_c, 1 + MOVE_TOL)))
+                    bound[over] = True
+                    bound[over + 1] = True
+                wins = refine.windows(bound)
+                got = (refine.refine_route(task, s, centre, cf, *rules, step=refine_step,
+                                           tie_unit=step, margin_between=margin,
+                                           open_points=wins, move_cost=price,
+                                           move_fracs=MOVE_CHECK)
+                       if wins.any() else None)
+                if got is not None and (j == 0 or got[1] < best[0]):
+                    best = (got[1], got[0], cf, wins, centre)
+            cands.append(best)
         if cands:
             _, grid_phi, cfx, fine, coarse_phi = min(cands, key=lambda c: c[0])
-    rule = fast_allow.astype(float) if fast_kept else None
     # With the axis speeds relaxed, the smoothing and the easing keep the relaxed speeds (the
     # grid route's own steps stay allowed): unchecked, smoothing the route of seeded panel 46
     # near a wrist singularity turned axis 4 29x its speed, where the grid route kept 5x.
@@ -1000,7 +1053,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     keep = speeds if rule is None else np.minimum(rule, speeds)
     if fine is not None and fine.any():
         grid_phi, fine = _keep_corners(task, s, grid_phi, coarse_phi, fine, cfx, margin,
-                                       smooth_length, dt, qdot_cap, keep)
+                                       smooth_length, dt, qdot_cap, keep, move_rules)
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, keep,
                         fine=fine)
     if ease:
@@ -1021,17 +1074,14 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     # The smoothing and the easing check their steps from point to point: where either
     # makes a move break during it a rule the grid route keeps there (or break it further),
     # the grid route's rotations come back at both ends of that move.
-    final_rules = MoveRules(margin=margin, dt=dt, cap=cap_moves,
-                            speeds=None if stage >= 2 and relax is None else (relax or 1.0),
-                            allow=rule, own=base_sub if rule is not None else None)
-    phi = _keep_moves(task, s, phi, grid_phi, cfx, final_rules)
+    phi = _keep_moves(task, s, phi, grid_phi, cfx, move_rules)
     W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
     over_cap, _ = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)
     # Within the axis speeds (up to the grid's slack) when the first stage or the first
     # factor (1) found the route.
     speed_limited = stage < 2 or relax == 1.0
-    hard_end, _ = _moves_excess(task, s, phi, cfx, final_rules)
+    hard_end, _ = _moves_excess(task, s, phi, cfx, move_rules)
     broken = np.flatnonzero(~(hard_end <= HELD_RATIO))
     if not speed_limited:
         note = _speed_words(_axes_over(q, qd[None, :] * dt[:, None]), relax, broken.size == 0)
@@ -1041,9 +1091,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                 f"{over_cap.size} of {n - 1} steps (first after path point "
                 f"{int(over_cap[0])})")
     if broken.size:
-        what = ("every axis within its speed" if final_rules.speeds in (None, 1.0)
-                else f"every axis within {final_rules.speeds:g}x its speed")
-        if final_rules.speeds is None:
+        what = ("every axis within its speed" if move_rules.speeds in (None, 1.0)
+                else f"every axis within {move_rules.speeds:g}x its speed")
+        if move_rules.speeds is None:
             what = "every axis inside its margin"
         note = (f"{note}; " if note else "") + (
             f"no route of the 2-deg grid keeps {what} during every move between the points "
@@ -1061,8 +1111,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
 
 
 def _held_by(task: Task, s: FloatArray, phi: FloatArray, cfx: int, node_cost: Any,
-             step: float, dt: FloatArray, cap: float | None, qd: FloatArray
-             ) -> NDArray[np.bool_]:
+             step: float, dt: FloatArray, cap: float | None, qd: FloatArray,
+             rules: MoveRules | None = None, hard_lim: FloatArray | None = None,
+             cap_lim: FloatArray | None = None) -> NDArray[np.bool_]:
     """Per point of the grid route phi[N] (rad) on branch cfx: whether moving it alone to
     its cheaper grid neighbour (``step`` rad either side, ``node_cost`` as the refinement's)
     takes a step next to it above the joint-speed-norm cap (rad/s) or an axis above its speed
@@ -1070,7 +1121,10 @@ def _held_by(task: Task, s: FloatArray, phi: FloatArray, cfx: int, node_cost: An
     maximum (:func:`rapidgen.fit.refine.held_points`) is held by one of its two steps: by the
     cap or an axis speed, or else by the controller's allowance of :func:`motion_allowance`
     alone, where the refined route turns phi on the allowance's edge (seeded panel 37: 34 %
-    of the path below 95 % of v1000 against 31 % unrefined and the constant's 33 %)."""
+    of the path below 95 % of v1000 against 31 % unrefined and the constant's 33 %).
+    Given ``rules``, also by those rules during a move next to it (:func:`_moves_excess`):
+    where the moved point's move breaks them (beyond ``hard_lim[N - 1]`` and ``cap_lim[N -
+    1]``, the rule's excess the route may keep per step, :func:`_move_price`)."""
     n = s.shape[0]
     offs = step * np.array([-1.0, 0.0, 1.0])
     q3 = task.ik(s[:, None, :], phi[:, None] + offs[None, :], cfx)       # [N, 3, 6]
@@ -1090,13 +1144,43 @@ def _held_by(task: Task, s: FloatArray, phi: FloatArray, cfx: int, node_cost: An
     out = np.zeros(n, dtype=bool)
     out[1:] |= over(q[:-1], moved[1:])      # the step into the moved point
     out[:-1] |= over(moved[:-1], q[1:])     # the step out of it
+    if rules is not None and n > 1:
+        e = np.arange(n - 1)
+        to = phi + offs[side]
+        lim_h = HELD_RATIO if hard_lim is None else np.maximum(hard_lim, HELD_RATIO)
+        lim_c = 1 + MOVE_TOL if cap_lim is None else np.maximum(cap_lim, 1 + MOVE_TOL)
+        for a, b, at in ((phi, to, 1), (to, phi, 0)):
+            hard, cap_r = _sub_steps(task.robot, _move_chain(task, s, a, cfx, e, b), rules,
+                                     *rules.at(e))
+            bad = ~(hard <= lim_h) | ~(cap_r <= lim_c)
+            out[at:n - 1 + at] |= bad
     return out
+
+
+def _move_price(task: Task, rules: MoveRules, hard_lim: FloatArray, cap_lim: FloatArray
+                ) -> refine.MoveCost:
+    """The refinement's price of moves (:data:`rapidgen.fit.refine.MoveCost`) under ``rules``
+    during them (:func:`_sub_steps`): inf where a hard rule is broken beyond HELD_RATIO or
+    beyond ``hard_lim[N - 1]`` (the coarse route's own excess at that step, which the coarse
+    pass accepted where no route of its grid keeps the rule), ``CAP_PENALTY`` times the
+    sub-step's ratio to the cap where it is above the cap and ``cap_lim[N - 1]`` (the coarse
+    route's own ratio), as the rounds' bans price them (:func:`_step_bans`)."""
+    lim_h = np.maximum(np.asarray(hard_lim, dtype=float), HELD_RATIO)
+    lim_c = np.maximum(np.asarray(cap_lim, dtype=float), 1 + MOVE_TOL)
+
+    def price(e: NDArray[np.int64], chain: FloatArray) -> FloatArray:
+        hard, cap = _sub_steps(task.robot, chain, rules, *rules.at(e))
+        return np.asarray(np.where(~(hard <= lim_h[e]), np.inf,
+                                   np.where(cap > lim_c[e], CAP_PENALTY * cap, 0.0)),
+                          dtype=float)
+
+    return price
 
 
 def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray,
                   fine: NDArray[np.bool_], cfx: int, margin: float, length: float,
-                  dt: FloatArray, cap: float | None, keep: FloatArray
-                  ) -> tuple[FloatArray, NDArray[np.bool_]]:
+                  dt: FloatArray, cap: float | None, keep: FloatArray,
+                  rules: MoveRules | None = None) -> tuple[FloatArray, NDArray[np.bool_]]:
     """The refined grid route phi[N] (rad) with each refined stretch (a run of ``fine[N]``)
     put back to the ``coarse[N]`` route (rad) where, both smoothed as :func:`path_reference`
     smooths them, its corners are harder in total: the controller's z10 blend at
@@ -1105,7 +1189,10 @@ def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray
     is a programme over pairs of points and does not see corners; seeded panel 37, refined with
     its corners unchecked: the reference 34.0 % of the path below 95 % of v1000 against 31.0 %
     unrefined and the best constant's 33.2 % (a corner at target 23 at 1.6x axis 2's limit,
-    the constant's 1.2x). Returns (route, the stretches kept refined)."""
+    the constant's 1.2x). Given ``rules``, a stretch is put back only where the moves at its
+    points keep them (:func:`_moves_excess`) as well as the refined route's do (the refined
+    route may be centred on another route than ``coarse``, one that breaks them). Returns
+    (route, the stretches kept refined)."""
     n = s.shape[0]
     if n < 3:
         return phi, fine
@@ -1138,7 +1225,16 @@ def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray
         # coarse route: the route changes only for U or for easier corners.
         if (float(np.sum(slow_f[lo:hi])) >= float(np.sum(slow_c[lo:hi])) - 1e-9
                 and np.all(U_c[a:b] >= (1.0 - EASE_U_COST) * U_f[a:b])):
-            out[a:b] = coarse[a:b]
+            trial = out.copy()
+            trial[a:b] = coarse[a:b]
+            if rules is not None:
+                m = np.arange(max(a - 1, 0), min(b, n - 1))
+                h_t, c_t = _moves_excess(task, s, trial, cfx, rules, m)
+                h_o, c_o = _moves_excess(task, s, out, cfx, rules, m)
+                if not (np.all(h_t <= np.maximum(h_o, HELD_RATIO))
+                        and np.all(c_t <= np.maximum(c_o, 1 + MOVE_TOL))):
+                    continue
+            out = trial
             kept[a:b] = False
     return out, kept
 @dataclass(frozen=True)
@@ -1172,13 +1268,15 @@ class MoveRules:
 
 
 def _move_chain(task: Task, s: FloatArray, phi: FloatArray, cfx: int | NDArray[np.int64],
-                e: NDArray[np.int64]) -> FloatArray:
+                e: NDArray[np.int64], phi_to: FloatArray | None = None) -> FloatArray:
     """Joints (rad) [E, M + 2, 6] of the moves e -> e + 1 of the route phi[N] (rad) through
     s[N, 5] at the fractions 0, MOVE_CHECK..., 1 of the way, s and phi linear, on branch
-    ``cfx`` (or one per move, [E])."""
+    ``cfx`` (or one per move, [E]); ``phi_to[N]`` (rad): the rotations the moves end at
+    (default ``phi``)."""
     u = np.concatenate([[0.0], MOVE_CHECK, [1.0]])[None, :]
+    end = phi if phi_to is None else phi_to
     su = s[e, None, :] * (1 - u[..., None]) + s[e + 1, None, :] * u[..., None]
-    pu = phi[e, None] * (1 - u) + phi[e + 1, None] * u
+    pu = phi[e, None] * (1 - u) + end[e + 1, None] * u
     c = cfx if np.isscalar(cfx) else np.asarray(cfx)[:, None]
     return np.asarray(task.ik(su, pu, c), dtype=float)
 

@@ -44,12 +44,17 @@ NodeCost = Callable[[FloatArray], FloatArray]
 #: qa[N - 1, G, K, 6] to qb[N - 1, G, 1, 6] (rad), ``motion`` the joint motion (rad) of one
 #: step of the grid at the source node (the larger side), 0 within the rules, inf not allowed.
 StepCost = Callable[[FloatArray, FloatArray, FloatArray], NDArray[np.generic]]
+#: ``move_cost(e[P], chain[P, M + 2, 6])`` -> cost[P]: the cost of moves e -> e + 1 whose joints
+#: (rad) at 0, the fractions ``move_fracs`` of :func:`refine_route` and 1 of the way are
+#: ``chain`` (0 within the rules during the move, a penalty, inf not allowed).
+MoveCost = Callable[[NDArray[np.int64], FloatArray], FloatArray]
 
 
 def refine_route(task: Task, s: FloatArray, phi_coarse: FloatArray, cfx: int,
                  node_cost: NodeCost, step_cost: StepCost, step: float = REFINE_STEP,
                  half_width: float = REFINE_HALF_WIDTH, tie_unit: float = REFINE_STEP,
-                 margin_between: float = 0.0, open_points: NDArray[np.bool_] | None = None
+                 margin_between: float = 0.0, open_points: NDArray[np.bool_] | None = None,
+                 move_cost: MoveCost | None = None, move_fracs: tuple[float, ...] = (0.5,)
                  ) -> tuple[FloatArray, float] | None:
     """The cheapest route phi[N] (rad) on branch cfx through s[N, 5] within +-``half_width``
     (rad) of ``phi_coarse[N]`` (rad, continuous) on a grid of ``step`` (rad), and its total
@@ -62,7 +67,10 @@ def refine_route(task: Task, s: FloatArray, phi_coarse: FloatArray, cfx: int,
     (s and phi interpolated linearly) puts an axis within ``margin_between`` (rad) of its
     range end is not allowed. ``open_points[N]``: where the band is open (None: everywhere);
     elsewhere the route keeps ``phi_coarse`` (its one node; IK only there and at its two fine
-    neighbours, for the step motion the rules' slack is a share of).
+    neighbours, for the step motion the rules' slack is a share of). ``move_cost``: the rule
+    during each move, priced on the joints at the fractions ``move_fracs`` of the way (s and
+    phi linear; every one of them also kept ``margin_between`` inside the ranges), added to
+    the edge's cost (inf: not allowed); without it only the pose half way is checked.
     """
     s = np.asarray(s, dtype=float)
     n = s.shape[0]
@@ -111,11 +119,19 @@ def refine_route(task: Task, s: FloatArray, phi_coarse: FloatArray, cfx: int,
     # Only the edges between usable nodes are checked (the IK half way is most of the cost).
     e[~np.isfinite(cost[:-1][:, src_c]) | ~np.isfinite(cost[1:])[:, :, None]] = np.inf
     live = np.nonzero(np.isfinite(e))
-    s_mid = 0.5 * (s[:-1] + s[1:])
-    phi_mid = 0.5 * (phi[1:][:, :, None] + phi[:-1][:, src_c])          # [N-1, G, K]
-    q_mid = task.ik(s_mid[live[0]], phi_mid[live], cfx)
-    e[tuple(a[~kinematics.within_limits(task.robot, q_mid, margin_between)]
-            for a in live)] = np.inf
+    fr = np.asarray(move_fracs if move_cost is not None else (0.5,), dtype=float)
+    s_u = (s[:-1][live[0]][:, None, :] * (1 - fr[None, :, None])
+           + s[1:][live[0]][:, None, :] * fr[None, :, None])                # [P, M, 5]
+    phi_u = (phi[:-1][live[0], src_c[live[1], live[2]]][:, None] * (1 - fr[None, :])
+             + phi[1:][live[0], live[1]][:, None] * fr[None, :])            # [P, M]
+    q_u = task.ik(s_u, phi_u, cfx)                                          # [P, M, 6]
+    bad = ~kinematics.within_limits(task.robot, q_u, margin_between).all(axis=-1)
+    if move_cost is not None:
+        chain = np.concatenate([qa[live][:, None], q_u, qb[live[0], live[1], 0][:, None]],
+                               axis=1)                                      # [P, M + 2, 6]
+        extra = np.asarray(move_cost(live[0].astype(np.int64), chain), dtype=float)
+        e[live] += np.where(bad, 0.0, extra)
+    e[tuple(a[bad] for a in live)] = np.inf
     # The tie rule of the coarse ladder, on the phi actually moved.
     moved = np.abs(phi[1:][:, :, None] - phi[:-1][:, src_c])
     e = e + 1e-6 * moved / tie_unit
