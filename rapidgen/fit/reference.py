@@ -1229,10 +1229,10 @@ def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray
             trial[a:b] = coarse[a:b]
             if rules is not None:
                 m = np.arange(max(a - 1, 0), min(b, n - 1))
-                h_t, c_t = _moves_excess(task, s, trial, cfx, rules, m)
-                h_o, c_o = _moves_excess(task, s, out, cfx, rules, m)
-                if not (np.all(h_t <= np.maximum(h_o, HELD_RATIO))
-                        and np.all(c_t <= np.maximum(c_o, 1 + MOVE_TOL))):
+                h_t, c_t = _moves_excess(task, s, trial, cfx, rules)
+                h_o, c_o = _moves_excess(task, s, out, cfx, rules)
+                if not (np.all(h_t[m] <= np.maximum(h_o[m], HELD_RATIO))
+                        and np.all(c_t[m] <= np.maximum(c_o[m], 1 + MOVE_TOL))):
                     continue
             out = trial
             kept[a:b] = False

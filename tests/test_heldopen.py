@@ -1,0 +1,147 @@
+"""Issue 20, sixth round: the reference's refinement keeps the rules during the moves, and its cap
+from point to point is the baseline's peak during its moves.
+
+The 0.5-deg refinement (rapidgen.fit.refine.refine_route) prices each move at 1/4, 1/2 and 3/4
+of the way (reference._move_price, the rounds' rule): a refined route turns no axis beyond
+1 / HELD_SHARE of its speed on any quarter of a move, where the coarse route keeps that. The
+ladder's joint-speed-norm cap is the best feasible baseline's peak over the quarters of its
+moves (as the brute-force optimum of benchmarks/random_panels.py takes the best constant's).
+Checked against the moves computed here: the TCP linear and the orientation along the
+geodesic (slerp, scipy) between neighbours, the arm's closed-form IK.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from rapidgen.fit import reference, refine
+from rapidgen.fit.task import Task, choose_task_frame
+from rapidgen.paths.random_panels import random_panel
+from rapidgen.robot import kinematics
+from rapidgen.robot.spec import load_robot
+from rapidgen.robot.tooldata import default_tool
+
+ROBOT = load_robot()
+TOOL = default_tool()
+QD = np.asarray(ROBOT.qd_max, dtype=float)
+QUARTERS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
+
+
+def _piece(seed: int, n: int, faster: float) -> tuple[Task, np.ndarray, np.ndarray]:
+    """(task, s[n, 5], dt[n - 1] at ``faster`` times v500) of n consecutive targets of seeded
+    random panel ``seed`` from a seeded random start."""
+    _, path = random_panel(seed)
+    T = path.matrices()
+    task = Task(robot=ROBOT, tool_T=TOOL.tframe, task_R=choose_task_frame(T[:, :3, :3]))
+    s, _ = task.task_of_pose(T)
+    s[:, 3] = np.unwrap(s[:, 3])
+    a = int(np.random.default_rng(seed).integers(0, s.shape[0] - n))
+    s = s[a:a + n]
+    return task, s, np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1) / (0.5 * faster)
+
+
+def _moves(task: Task, s: np.ndarray, phi: np.ndarray, cfx: int) -> np.ndarray:
+    """Joints (rad) [N - 1, 5, 6] at 0, 1/4, 1/2, 3/4, 1 of each move between neighbouring
+    poses (s, phi): the TCP linear, the orientation slerped (scipy), branch cfx."""
+    Ta, Tb = task.pose(s[:-1], phi[:-1]), task.pose(s[1:], phi[1:])
+    Ra, Rb = Rotation.from_matrix(Ta[:, :3, :3]), Rotation.from_matrix(Tb[:, :3, :3])
+    rel = (Ra.inv() * Rb).as_rotvec()
+    M = np.zeros((s.shape[0] - 1, QUARTERS.size, 4, 4))
+    for k, u in enumerate(QUARTERS):
+        M[:, k, :3, :3] = (Ra * Rotation.from_rotvec(u * rel)).as_matrix()
+        M[:, k, :3, 3] = (1 - u) * Ta[:, :3, 3] + u * Tb[:, :3, 3]
+    M[..., 3, 3] = 1.0
+    return np.asarray(kinematics.ik(ROBOT, M @ np.linalg.inv(TOOL.tframe))[..., cfx, :])
+
+
+def _sub(q: np.ndarray) -> np.ndarray:
+    """|joint motion| (rad) of the quarters of moves q[..., 5, 6] (axis 6 modulo a turn)."""
+    d = np.abs(np.diff(q, axis=-2))
+    d[..., 5] = np.minimum(d[..., 5], 2 * math.pi - d[..., 5])
+    return d
+
+
+def _speed_ratio(q: np.ndarray, dt: np.ndarray) -> np.ndarray:
+    """Per move of q[N - 1, 5, 6]: its largest quarter's axis motion over what the axis speed
+    allows in a quarter of dt[N - 1] (s)."""
+    return np.asarray(np.max(_sub(q) / (QD * dt[:, None, None] / 4), axis=(1, 2)))
+
+
+def _peak(q: np.ndarray, dt: np.ndarray) -> float:
+    """The largest joint speed norm (rad/s) over the quarters of moves q[N - 1, 5, 6]."""
+    return float(np.max(np.linalg.norm(_sub(q), axis=-1) / (dt[:, None] / 4)))
+
+
+def _refined(task: Task, s: np.ndarray, dt: np.ndarray, during: bool, cap: bool
+             ) -> tuple[np.ndarray, np.ndarray, int, float]:
+    """(coarse route, refined route, cfx, cap rad/s): the 2-deg route of the reference refined
+    everywhere in the +-4 deg band, the axis speeds during the moves and (``cap``) the joint
+    speed norm during them within the coarse route's own peak there priced (``during``), or
+    only the pose half way checked (as before this round)."""
+    ref = reference.path_reference(task, s, dt, refine_step=None, ease=False,
+                                   smooth_length=0.0)
+    cf, coarse = ref.cfx, ref.grid_phi
+    peak = _peak(_moves(task, s, coarse, cf), dt)
+    own = np.abs(reference._joint_diff(np.diff(task.ik(s, coarse, cf), axis=0)))
+    rules = reference.band_rules(task, dt, reference.HARD_MARGIN, np.ones(s.shape[0]), None,
+                                 1, 0.0, own=own)
+    mr = reference.MoveRules(margin=reference.HARD_MARGIN, dt=dt, speeds=1.0,
+                             cap=peak if cap else None)
+    hard_c, cap_c = reference._moves_excess(task, s, coarse, cf, mr)
+    price = reference._move_price(task, mr, hard_c, cap_c) if during else None
+    got = refine.refine_route(task, s, coarse, cf, *rules, tie_unit=math.radians(2.0),
+                              margin_between=reference.HARD_MARGIN, move_cost=price,
+                              move_fracs=reference.MOVE_CHECK)
+    assert got is not None
+    return coarse, got[0], cf, peak
+
+
+def test_the_refined_route_keeps_the_rules_during_every_move() -> None:
+    over_before = 0.0
+    for seed in (1, 2, 3, 4, 9):
+        # At 3x v500, where the axis speeds bind: within 1 / HELD_SHARE of them on every
+        # quarter (slerp against the task's angles linear: within a hundredth), every axis
+        # the margin inside at the quarters.
+        task, s, dt = _piece(seed, 14, 3.0)
+        coarse, phi, cf, _ = _refined(task, s, dt, during=True, cap=False)
+        q = _moves(task, s, phi, cf)
+        assert np.all(_speed_ratio(q, dt) <= reference.HELD_RATIO * 1.01), seed
+        assert np.all(kinematics.within_limits(ROBOT, q[:, 1:4], reference.HARD_MARGIN * 0.99))
+        # No worse by W than the coarse route it refines (which is in its band).
+        Wf, Wc = task.criterion_at(s, phi, cf)[0], task.criterion_at(s, coarse, cf)[0]
+        assert float(np.sum(np.log(Wf))) >= float(np.sum(np.log(Wc))) - 1e-6
+        # At v500 with the coarse route's own peak joint speed norm during its moves as the
+        # cap during the moves: the refined route keeps it on every quarter.
+        task, s, dt = _piece(seed, 14, 1.0)
+        _, phi, cf, peak = _refined(task, s, dt, during=True, cap=True)
+        assert _peak(_moves(task, s, phi, cf), dt) <= peak * 1.005, seed
+        _, old, cf, peak = _refined(task, s, dt, during=False, cap=True)
+        over_before = max(over_before, _peak(_moves(task, s, old, cf), dt) / peak)
+    # Checked only from point to point and half way (as before), a refined route exceeds it.
+    assert over_before > 1.03
+
+
+def test_the_cap_is_the_baselines_peak_during_its_moves() -> None:
+    # A baseline (here a seeded random walk of phi) given by its joints at the points: the
+    # reference's cap is its largest joint speed norm over the quarters of its moves where
+    # that is above the cap given (its peak from point to point), and the route keeps it.
+    for seed in (2, 3):
+        task, s, dt = _piece(seed, 14, 1.0)
+        ref0 = reference.path_reference(task, s, dt, refine_step=None, ease=False,
+                                        smooth_length=0.0)
+        rng = np.random.default_rng(seed)
+        walk = ref0.grid_phi + np.cumsum(rng.normal(0.0, math.radians(1.5), s.shape[0]))
+        base_q = task.ik(s, walk, ref0.cfx)
+        assert np.all(np.isfinite(base_q))
+        moves = _moves(task, s, walk, ref0.cfx)
+        want = _peak(moves, dt)
+        dq = np.abs(reference._joint_diff(np.diff(base_q, axis=0)))
+        given = float(np.max(np.linalg.norm(dq, axis=1) / dt))
+        assert want > given * 1.001          # the quarters' peak is above the points'
+        ref = reference.path_reference(task, s, dt, qdot_cap=given, base_q=base_q)
+        assert ref.qdot_cap == pytest.approx(want, rel=0.01)
+        assert _peak(_moves(task, s, ref.phi, ref.cfx), dt) <= want * 1.01
