@@ -1,13 +1,12 @@
-"""Issue 20, sixth round: the reference's refinement keeps the rules during the moves, and its cap
-from point to point is the baseline's peak during its moves.
+"""Issue 20, sixth round: the reference's refinement keeps the rules during the moves, and its
+band follows the route where the band's edge holds it.
 
 The 0.5-deg refinement (rapidgen.fit.refine.refine_route) prices each move at 1/4, 1/2 and 3/4
 of the way (reference._move_price, the rounds' rule): a refined route turns no axis beyond
-1 / HELD_SHARE of its speed on any quarter of a move, where the coarse route keeps that. The
-ladder's joint-speed-norm cap is the best feasible baseline's peak over the quarters of its
-moves (as the brute-force optimum of benchmarks/random_panels.py takes the best constant's).
-Checked against the moves computed here: the TCP linear and the orientation along the
-geodesic (slerp, scipy) between neighbours, the arm's closed-form IK.
+1 / HELD_SHARE of its speed, and the joint speed norm not beyond the cap, on any quarter of a
+move, where the coarse route keeps that. Checked against the moves computed here: the TCP
+linear and the orientation along the geodesic (slerp, scipy) between neighbours, the arm's
+closed-form IK.
 """
 
 from __future__ import annotations
@@ -15,7 +14,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 from scipy.spatial.transform import Rotation
 
 from rapidgen.fit import reference, refine
@@ -123,25 +121,3 @@ def test_the_refined_route_keeps_the_rules_during_every_move() -> None:
         over_before = max(over_before, _peak(_moves(task, s, old, cf), dt) / peak)
     # Checked only from point to point and half way (as before), a refined route exceeds it.
     assert over_before > 1.03
-
-
-def test_the_cap_is_the_baselines_peak_during_its_moves() -> None:
-    # A baseline (here a seeded random walk of phi) given by its joints at the points: the
-    # reference's cap is its largest joint speed norm over the quarters of its moves where
-    # that is above the cap given (its peak from point to point), and the route keeps it.
-    for seed in (2, 3):
-        task, s, dt = _piece(seed, 14, 1.0)
-        ref0 = reference.path_reference(task, s, dt, refine_step=None, ease=False,
-                                        smooth_length=0.0)
-        rng = np.random.default_rng(seed)
-        walk = ref0.grid_phi + np.cumsum(rng.normal(0.0, math.radians(1.5), s.shape[0]))
-        base_q = task.ik(s, walk, ref0.cfx)
-        assert np.all(np.isfinite(base_q))
-        moves = _moves(task, s, walk, ref0.cfx)
-        want = _peak(moves, dt)
-        dq = np.abs(reference._joint_diff(np.diff(base_q, axis=0)))
-        given = float(np.max(np.linalg.norm(dq, axis=1) / dt))
-        assert want > given * 1.001          # the quarters' peak is above the points'
-        ref = reference.path_reference(task, s, dt, qdot_cap=given, base_q=base_q)
-        assert ref.qdot_cap == pytest.approx(want, rel=0.01)
-        assert _peak(_moves(task, s, ref.phi, ref.cfx), dt) <= want * 1.01

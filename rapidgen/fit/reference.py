@@ -760,8 +760,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         return np.asarray(phis[r.index[k, 0]] + step * np.cumsum(r.steps[k]), dtype=float)
 
     def checked(solve: Any, rules: MoveRules, offs: NDArray[np.int64],
-                on: tuple[int, ...] = branches, free: dict[int, FloatArray] | None = None
-                ) -> tuple[ladder.LadderResult, bool]:
+                on: tuple[int, ...] = branches) -> tuple[ladder.LadderResult, bool]:
         """``solve(bans, sub)`` (a LadderResult over the branches ``sub`` of ``on``) in rounds:
         where the winner's move breaks ``rules`` during it (:func:`_moves_excess`), the edges
         of that step and of the moves next to it on its branch that break them are taken out
@@ -769,24 +768,16 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         others' are unchanged), at most MOVE_ROUNDS times per branch. Where taking them out
         leaves a branch no route (the 2-deg grid cannot follow one that keeps the rules during
         every move), its route before that round stays, no longer changed. Returns the result
-        over ``on`` and whether its winner keeps the hard rules during every move. ``free``:
-        per branch whose edges were taken out, its route before (checked from point to point
-        only) is put there: the refinement's other centre (:func:`_refine_free`)."""
+        over ``on`` and whether its winner keeps the hard rules during every move."""
         bans: Bans = {}
         got = solve(bans, on)
-
-        def done(r: ladder.LadderResult, ok: bool) -> tuple[ladder.LadderResult, bool]:
-            for j in np.flatnonzero(rounds > 0) if free is not None else ():
-                if math.isfinite(float(got.total[j])):
-                    free[int(on[j])] = route_of(got, int(j))   # type: ignore[index]
-            return r, ok
         total, index, steps = got.total.copy(), got.index.copy(), got.steps.copy()
         blocked = got.blocked.copy()
         rounds = np.zeros(len(on), dtype=np.int64)
         while True:
             res_c = ladder.LadderResult(index=index, steps=steps, total=total, blocked=blocked)
             if not np.any(np.isfinite(total)):
-                return done(res_c, False)
+                return res_c, False
             k = int(np.argmin(total))
             cfx = int(on[k])
             hard, cap = _moves_excess(task, s, route_of(res_c, k), cfx, rules)
@@ -797,7 +788,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             new = np.asarray([e for e in near if cfx not in bans.get(int(e), {})],
                              dtype=np.int64)
             if bad.size == 0 or new.size == 0 or rounds[k] >= MOVE_ROUNDS:
-                return done(res_c, bool(np.all(hard <= HELD_RATIO)))
+                return res_c, bool(np.all(hard <= HELD_RATIO))
             rounds[k] += 1
             for e, c in zip(new, _step_bans(task, s, new, phis, offs, cfx, rules),
                             strict=True):
@@ -827,15 +818,6 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         frac = np.diff(np.concatenate([[0.0], MOVE_CHECK, [1.0]]))
         rate = np.linalg.norm(base_sub, axis=-1) / (dt[:, None] * frac[None, :])
         cap_moves = max(qdot_cap, float(np.max(rate)))
-    # The cap from point to point is the baseline's peak during its moves too: a step's joint
-    # speed norm from point to point is at most the largest of its sub-steps', so a route
-    # that keeps that peak during its moves turns the arm no faster than the baseline does
-    # anywhere, as the brute-force optimum takes its cap (the best constant's peak over the
-    # quarters of its moves). The baseline's peak from point to point alone held seeded panel
-    # 4016's route 20-40 deg off the optimum's over 35 targets (U 0.68 of the optimum's at
-    # its worst), where the optimum runs 1.13x that peak from point to point and keeps the
-    # peak during the moves.
-    qdot_cap = cap_moves
     rules1 = MoveRules(margin=margin, dt=dt, speeds=1.0, cap=cap_moves)
     nodes_box: list[_Nodes] = []
 
@@ -846,8 +828,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         return got
 
     rule_on = bool(n > 1 and np.all(np.isfinite(fast_allow)))
-    free1: dict[int, FloatArray] = {}
-    res, kept = checked(first, rules1, offsets(1, qdot_cap), free=free1)
+    res, kept = checked(first, rules1, offsets(1, qdot_cap))
     nodes1 = nodes_box[0]
     fast_kept = False
     if rule_on and kept and np.any(np.isfinite(res.total)):
@@ -861,10 +842,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                      if res.total[k] <= t_free + budget)
         rules_f = MoveRules(margin=margin, dt=dt, speeds=1.0, cap=cap_moves,
                             allow=fast_allow.astype(float), own=base_sub)
-        free_f: dict[int, FloatArray] = {}
         held, held_kept = checked(
             lambda bans, sub: run(1, qdot_cap, branches=sub, fast=True, banned=bans)[0],
-            rules_f, offsets(1, qdot_cap), near, free=free_f)
+            rules_f, offsets(1, qdot_cap), near)
         k_best = int(np.argmin(held.total))
         if held_kept and float(held.total[k_best]) <= t_free + budget:
             # The other branches keep their routes without the rule: each costs more than
@@ -876,9 +856,6 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             blocked[kk] = held.blocked
             res = ladder.LadderResult(index=index, steps=steps, total=total, blocked=blocked)
             fast_kept = True
-            for b_ in near:
-                free1.pop(b_, None)
-            free1.update(free_f)
     # The later stages only on the branches with a usable node at every point (the others
     # have no route at any speed); the result is put back on every branch.
     live = tuple(b for b, dead in zip(branches, nodes1.dead, strict=True) if not dead)
@@ -996,53 +973,51 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                                      else None),
                               speeds=relax or 1.0, own=own)
 
-        # (total, route, cfx, open points, centre) of every branch that has a route: the
-        # refined one where its windows have a route (it keeps the coarse pass's rules, on the
-        # finer grid, during its moves too), else the coarse one. A branch whose edges the
-        # rounds took out (the rules during the moves bind) is refined about its route before
-        # them as well, and the better of the two kept: the 2-deg route that keeps those rules
-        # can be far from the best that does (seeded panel 4016: 20-40 deg from the brute-force
-        # optimum's route over 35 targets, U there 0.68-0.97 of the optimum's, which keeps the
-        # same rules on its 1-deg grid), where the route before the rounds is near it.
-        free_routes = free1 if stage < 2 and relax is None else {}
+        # (total, route, cfx, open points, coarse route) of every branch that has a route:
+        # the refined one where its windows have a route (it keeps the coarse pass's rules, on
+        # the finer grid, during its moves too: :func:`_move_price`), else the coarse one.
         cands: list[tuple[float, FloatArray, int, NDArray[np.bool_] | None, FloatArray]] = []
+        prices: dict[int, refine.MoveCost] = {}
         for k in range(len(branches)):
             t_k = float(res.total[k])
             if not math.isfinite(t_k):
                 continue
             coarse, cf = route(res, k), int(branches[k])
+            rules = rules_of(coarse, cf)
             hard_c, cap_c = _moves_excess(task, s, coarse, cf, move_rules)
-            price = _move_price(task, move_rules, hard_c, cap_c)
-            best: tuple[float, FloatArray, int, NDArray[np.bool_] | None, FloatArray] = (
-                t_k, coarse, cf, None, coarse)
-            centres = [coarse]
-            base = free_routes.get(cf)
-            if base is not None and not np.allclose(base, coarse):
-                centres.append(base)
-            for j, centre in enumerate(centres):
-                rules = rules_of(centre, cf)
-                bound = refine.held_points(task, s, centre, cf, rules[0], step)
-                if bound.any():
-                    bound &= _held_by(task, s, centre, cf, rules[0], step, dt, qdot_cap,
-                                      qd * (relax or 1.0), move_rules, hard_c, cap_c)
-                if j:
-                    # Where the route before the rounds breaks the rules during its moves.
-                    h_b, c_b = _moves_excess(task, s, centre, cf, move_rules)
-                    over = np.flatnonzero(~(h_b <= np.maximum(hard_c, HELD_RATIO))
-                                          | ~(c_b <= np.maximum(cap_c, 1 + MOVE_TOL)))
-                    bound[over] = True
-                    bound[over + 1] = True
-                wins = refine.windows(bound)
-                got = (refine.refine_route(task, s, centre, cf, *rules, step=refine_step,
-                                           tie_unit=step, margin_between=margin,
-                                           open_points=wins, move_cost=price,
-                                           move_fracs=MOVE_CHECK)
-                       if wins.any() else None)
-                if got is not None and (j == 0 or got[1] < best[0]):
-                    best = (got[1], got[0], cf, wins, centre)
-            cands.append(best)
+            prices[cf] = _move_price(task, move_rules, hard_c, cap_c)
+            bound = refine.held_points(task, s, coarse, cf, rules[0], step)
+            if bound.any():
+                bound &= _held_by(task, s, coarse, cf, rules[0], step, dt, qdot_cap,
+                                  qd * (relax or 1.0), move_rules, hard_c, cap_c)
+            wins = refine.windows(bound)
+            got = (refine.refine_route(task, s, coarse, cf, *rules, step=refine_step,
+                                       tie_unit=step, margin_between=margin, open_points=wins,
+                                       move_cost=prices[cf], move_fracs=MOVE_CHECK)
+                   if wins.any() else None)
+            cands.append((t_k, coarse, cf, None, coarse) if got is None
+                         else (got[1], got[0], cf, wins, coarse))
         if cands:
-            _, grid_phi, cfx, fine, coarse_phi = min(cands, key=lambda c: c[0])
+            t_win, grid_phi, cfx, fine, coarse_phi = min(cands, key=lambda c: c[0])
+            # Where the winner's refined route ends on the band's edge, the band held it: the
+            # band moves about the refined route, open there, while the total falls (seeded
+            # panel 6017: the refined route 4 deg below its 2-deg centre, the band's edge,
+            # over 13 targets where the brute-force optimum's is 15 deg below; 4016: 20-40 deg
+            # below over 35 targets).
+            prev = coarse_phi
+            for _ in range(refine.REFINE_ROUNDS if fine is not None else 0):
+                assert fine is not None
+                edge = np.abs(grid_phi - prev) >= refine.REFINE_HALF_WIDTH - 0.25 * refine_step
+                if not edge.any():
+                    break
+                more = refine.windows(edge)
+                nxt = refine.refine_route(task, s, grid_phi, cfx, *rules_of(grid_phi, cfx),
+                                          step=refine_step, tie_unit=step,
+                                          margin_between=margin, open_points=more,
+                                          move_cost=prices[cfx], move_fracs=MOVE_CHECK)
+                if nxt is None or not nxt[1] < t_win - 1e-9:
+                    break
+                prev, (grid_phi, t_win), fine = grid_phi, nxt, fine | more
     # With the axis speeds relaxed, the smoothing and the easing keep the relaxed speeds (the
     # grid route's own steps stay allowed): unchecked, smoothing the route of seeded panel 46
     # near a wrist singularity turned axis 4 29x its speed, where the grid route kept 5x.

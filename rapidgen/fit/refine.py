@@ -36,6 +36,10 @@ REFINE_HALF_WIDTH = math.radians(4.0)
 #: as the fine route needs to come back from the band's edge to the coarse route at one fine
 #: step per point (the slowest turn of phi the fine grid has).
 REFINE_PAD = round(REFINE_HALF_WIDTH / REFINE_STEP)
+#: Times the band may move about the refined route where that route ends on the band's edge
+#: (:func:`rapidgen.fit.reference.path_reference`): up to this many half widths from the
+#: coarse route.
+REFINE_ROUNDS = 8
 
 
 #: ``node_cost(q[N, G, 6])`` -> cost[N, G]: a band's node costs (inf: excluded).
