@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from scipy.spatial.transform import Rotation
 
 from rapidgen.fit import reference, refine
@@ -121,3 +122,48 @@ def test_the_refined_route_keeps_the_rules_during_every_move() -> None:
         over_before = max(over_before, _peak(_moves(task, s, old, cf), dt) / peak)
     # Checked only from point to point and half way (as before), a refined route exceeds it.
     assert over_before > 1.03
+
+
+@pytest.mark.parametrize(("seed", "share"), [(3, 0.7)])
+def test_where_the_band_holds_the_refined_route_it_walks_to_the_fine_grids_optimum(
+        monkeypatch: pytest.MonkeyPatch, seed: int, share: float) -> None:
+    """30 targets of a seeded panel, the joint speed norm capped at ``share`` of the free
+    route's peak: the cap holds the 2-deg route off W's maximum, and the 0.5-deg grid's optimum
+    under the cap (a plain programme over every pair of nodes, test_capgrid) lies 16 deg
+    from it, beyond the band's half width. The band walking about the refined route closes
+    the 2-deg route's gap to that optimum (sum of weighted -log W) to within 5 %; one band
+    alone (no walk) does not close 70 % of it. The route exceeds the cap from point to point
+    only where the 2-deg route does, and no further."""
+    from rapid_values import panel_piece
+    from test_capgrid import _fine_optimum, _weights
+
+    task, s = panel_piece(seed, 30, 1)
+    dt = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1) / 0.5
+    free = reference.path_reference(task, s, dt, refine_step=None, ease=False,
+                                    smooth_length=0.0)
+    qf = task.ik(s, free.grid_phi, free.cfx)
+    cap = share * float(np.max(np.linalg.norm(reference._joint_diff(np.diff(qf, axis=0)),
+                                              axis=1) / dt))
+    w = _weights(s)
+
+    def total(r: reference.PathReference) -> float:
+        return float(np.sum(-np.log(task.criterion_at(s, r.grid_phi, r.cfx)[0]) * w))
+
+    coarse = reference.path_reference(task, s, dt, qdot_cap=cap, refine_step=None, ease=False,
+                                      smooth_length=0.0)
+    best = _fine_optimum(task, s, dt, coarse.cfx, cap, math.radians(0.5))
+    gap = total(coarse) - best
+    assert gap > 1.0
+    walked = reference.path_reference(task, s, dt, qdot_cap=cap, ease=False, smooth_length=0.0)
+    assert total(walked) - best <= 0.05 * gap
+
+    def rate(r: reference.PathReference) -> np.ndarray:
+        q = task.ik(s, r.grid_phi, r.cfx)
+        return np.linalg.norm(reference._joint_diff(np.diff(q, axis=0)), axis=1) / dt
+
+    # Above the cap only where the 2-deg route is (no route of its grid keeps it there), and
+    # no further above it.
+    assert np.all(rate(walked) <= np.maximum(cap, rate(coarse)) * (1 + 1e-5))
+    monkeypatch.setattr(refine, "REFINE_ROUNDS", 0)
+    once = reference.path_reference(task, s, dt, qdot_cap=cap, ease=False, smooth_length=0.0)
+    assert total(once) - best > 0.3 * gap
