@@ -636,7 +636,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     branch's route is then refined on a ``refine_step`` grid (rad; None: not) in a narrow band
     about it where its rules hold it off W's maximum (:func:`rapidgen.fit.refine.held_points`
     and the points near them; the same rules with the fine grid's slack, none, beyond the
-    coarse route's own steps; the cap strictly) and the best total wins. It is then smoothed
+    coarse route's own steps; the cap strictly; the rules during the moves as the rounds
+    keep them, :func:`_move_price`) and the best total wins; where the winner's refined route
+    ends on the band's edge the band moves about it while its total falls. It is then smoothed
     with a Gaussian of ``smooth_length`` (m) of arc length where that keeps every axis within
     the margin and no step above the cap (and, where refined, U within ``EASE_U_COST``), and,
     with ``ease``, chosen again in a narrow band about that with the controller's corners in

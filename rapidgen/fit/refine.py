@@ -9,6 +9,10 @@ each branch: the same node cost (-log W weighted by arc length, nodes within the
 and the same edge rule (:func:`rapidgen.fit.reference.band_rules`), IK only at the band's
 nodes. The path reference opens the band only near the points the coarse route's rules hold
 off W's maximum (:func:`held_points`, :func:`windows`); elsewhere the route keeps its node.
+Each move of the band is priced at the quarters of the way as the coarse pass's rounds check
+it (``move_cost``), and where the winner's refined route ends on the band's edge the band
+moves about it, up to ``REFINE_ROUNDS`` times (issue 20, sixth round: the optimum of the fine
+grid can lie 15-40 deg from the 2-deg route where the cap holds both).
 
 Units: s (m, rad), phi (rad, continuous), dt (s), joint speeds rad/s.
 """
