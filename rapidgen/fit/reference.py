@@ -945,6 +945,14 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     grid_phi = phis[res.index[b, 0]] + step * np.cumsum(res.steps[b])
     cfx = int(branches[b])
     rule = fast_allow.astype(float) if fast_kept else None
+    # With the axis speeds relaxed, the smoothing and the easing keep the relaxed speeds (the
+    # grid route's own steps stay allowed): unchecked, smoothing the route of seeded panel 46
+    # near a wrist singularity turned axis 4 29x its speed, where the grid route kept 5x.
+    # Without the motion rule (no feasible baseline, or it cost too much U) they keep the
+    # axis speeds the ladder kept: unchecked, the smoothing and easing of seeded panel 4015's
+    # route turned axes 1.30x their speeds at 22 steps, where the grid route kept 1.11x.
+    speeds = np.asarray(qd[None, :] * (relax or 1.0) * dt[:, None], dtype=float)
+    keep = speeds if rule is None else np.minimum(rule, speeds)
     # The rules the route keeps during its moves: the refinement's, the smoothing's and the
     # easing's (:func:`_keep_moves`).
     move_rules = MoveRules(margin=margin, dt=dt, cap=cap_moves,
@@ -1006,7 +1014,7 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
             # panel 6017: the refined route 4 deg below its 2-deg centre, the band's edge,
             # over 13 targets where the brute-force optimum's is 15 deg below; 4016: 20-40 deg
             # below over 35 targets).
-            prev = coarse_phi
+            prev, once = coarse_phi, grid_phi
             for _ in range(refine.REFINE_ROUNDS if fine is not None else 0):
                 assert fine is not None
                 edge = np.abs(grid_phi - prev) >= refine.REFINE_HALF_WIDTH - 0.25 * refine_step
@@ -1020,14 +1028,14 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                 if nxt is None or not nxt[1] < t_win - 1e-9:
                     break
                 prev, (grid_phi, t_win), fine = grid_phi, nxt, fine | more
-    # With the axis speeds relaxed, the smoothing and the easing keep the relaxed speeds (the
-    # grid route's own steps stay allowed): unchecked, smoothing the route of seeded panel 46
-    # near a wrist singularity turned axis 4 29x its speed, where the grid route kept 5x.
-    # Without the motion rule (no feasible baseline, or it cost too much U) they keep the
-    # axis speeds the ladder kept: unchecked, the smoothing and easing of seeded panel 4015's
-    # route turned axes 1.30x their speeds at 22 steps, where the grid route kept 1.11x.
-    speeds = np.asarray(qd[None, :] * (relax or 1.0) * dt[:, None], dtype=float)
-    keep = speeds if rule is None else np.minimum(rule, speeds)
+            if fine is not None and not np.array_equal(grid_phi, once):
+                # A walked stretch whose corners are harder than the first band's route's and
+                # the best baseline's goes back to the first band's (seeded panel 6011: walked,
+                # 38.9 % of the path below 95 % of v1000 against the best constant's 33.4 %
+                # and 29.7 % unwalked).
+                grid_phi, _ = _keep_corners(task, s, grid_phi, once, fine, cfx, margin,
+                                            smooth_length, dt, qdot_cap, keep, move_rules,
+                                            harder_only=True, base_q=base_q)
     if fine is not None and fine.any():
         grid_phi, fine = _keep_corners(task, s, grid_phi, coarse_phi, fine, cfx, margin,
                                        smooth_length, dt, qdot_cap, keep, move_rules)
@@ -1157,7 +1165,8 @@ def _move_price(task: Task, rules: MoveRules, hard_lim: FloatArray, cap_lim: Flo
 def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray,
                   fine: NDArray[np.bool_], cfx: int, margin: float, length: float,
                   dt: FloatArray, cap: float | None, keep: FloatArray,
-                  rules: MoveRules | None = None) -> tuple[FloatArray, NDArray[np.bool_]]:
+                  rules: MoveRules | None = None, harder_only: bool = False,
+                  base_q: FloatArray | None = None) -> tuple[FloatArray, NDArray[np.bool_]]:
     """The refined grid route phi[N] (rad) with each refined stretch (a run of ``fine[N]``)
     put back to the ``coarse[N]`` route (rad) where, both smoothed as :func:`path_reference`
     smooths them, its corners are harder in total: the controller's z10 blend at
@@ -1169,7 +1178,11 @@ def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray
     the constant's 1.2x). Given ``rules``, a stretch is put back only where the moves at its
     points keep them (:func:`_moves_excess`) as well as the refined route's do (the refined
     route may be centred on another route than ``coarse``, one that breaks them). Returns
-    (route, the stretches kept refined)."""
+    (route, the stretches kept refined). With ``harder_only``, a stretch is put back where its
+    corners are harder, whatever U it gains, than both ``coarse``'s and those of the joints
+    ``base_q[N, 6]`` (rad, the best feasible baseline's; None: not counted) there (the band's
+    walk, :func:`path_reference`: the route may slow the controller as much as the baseline,
+    whose speed the program must hold, does)."""
     n = s.shape[0]
     if n < 3:
         return phi, fine
@@ -1188,6 +1201,10 @@ def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray
         return 1.0 - 1.0 / np.sqrt(L), task.manipulability(np.nan_to_num(q))
 
     (slow_f, U_f), (slow_c, U_c) = slowing(phi, fine), slowing(coarse, None)
+    slow_b = np.zeros(n)
+    if harder_only and base_q is not None and np.all(np.isfinite(base_q)):
+        a_b = np.abs(corner_accelerations(s, np.asarray(base_q, dtype=float), dt / f)) / acc_max
+        slow_b[1:-1] = 1.0 - 1.0 / np.sqrt(np.maximum(np.max(a_b, axis=1), 1.0))
     out, kept = phi.copy(), fine.copy()
     # Each stretch where the refined route leaves the coarse one is judged on its own.
     apart = fine & (np.abs(phi - coarse) > 1e-12)
@@ -1200,8 +1217,12 @@ def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray
         # the easing's own trade of U for corners (seeded panels 3017 and 4016: the refined
         # stretch at the worst target gains 3 % and 7 % of U there). Equal corners keep the
         # coarse route: the route changes only for U or for easier corners.
-        if (float(np.sum(slow_f[lo:hi])) >= float(np.sum(slow_c[lo:hi])) - 1e-9
-                and np.all(U_c[a:b] >= (1.0 - EASE_U_COST) * U_f[a:b])):
+        harder = (float(np.sum(slow_f[lo:hi])) > max(float(np.sum(slow_c[lo:hi])),
+                                                     float(np.sum(slow_b[lo:hi]))) + 1e-9
+                  if harder_only else
+                  float(np.sum(slow_f[lo:hi])) >= float(np.sum(slow_c[lo:hi])) - 1e-9
+                  and np.all(U_c[a:b] >= (1.0 - EASE_U_COST) * U_f[a:b]))
+        if harder:
             trial = out.copy()
             trial[a:b] = coarse[a:b]
             if rules is not None:
