@@ -12,6 +12,7 @@ closed-form IK.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -167,3 +168,34 @@ def test_where_the_band_holds_the_refined_route_it_walks_to_the_fine_grids_optim
     monkeypatch.setattr(refine, "REFINE_ROUNDS", 0)
     once = reference.path_reference(task, s, dt, qdot_cap=cap, ease=False, smooth_length=0.0)
     assert total(once) - best > 0.3 * gap
+
+
+def test_a_walked_stretch_with_harder_corners_than_the_baseline_goes_back() -> None:
+    """_keep_corners with ``harder_only`` (the band's walk): a stretch of the route that zig-zags
+    (+-1.5 deg from point to point, corners the controller slows for) goes back to the smooth
+    route it was walked from when the baseline's corners there are easy (the smooth route's
+    joints), whatever U it gains; it stays when the baseline zig-zags as hard (the stretch's
+    own joints), and a route that zig-zags nowhere is kept as it is."""
+    from rapid_values import panel_piece
+
+    task, s = panel_piece(2, 14, 1)
+    dt = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1) / 0.5
+    ref = reference.path_reference(task, s, dt, ease=False, smooth_length=0.0)
+    smooth, cf = ref.grid_phi, ref.cfx
+    zig = smooth.copy()
+    zig[4:10] += math.radians(1.5) * (-1.0) ** np.arange(6)
+    fine = np.zeros(s.shape[0], dtype=bool)
+    fine[2:12] = True
+    keep = np.full((s.shape[0] - 1, 6), np.inf)
+    args = (task, s)
+    common: dict[str, Any] = dict(cfx=cf, margin=reference.HARD_MARGIN, length=0.0, dt=dt, cap=None,
+                  keep=keep, harder_only=True)
+    back, _ = reference._keep_corners(*args, zig, smooth, fine, base_q=task.ik(s, smooth, cf),
+                                      **common)
+    assert np.array_equal(back, smooth)
+    stays, _ = reference._keep_corners(*args, zig, smooth, fine, base_q=task.ik(s, zig, cf),
+                                       **common)
+    assert np.array_equal(stays, zig)
+    same, _ = reference._keep_corners(*args, smooth, smooth, fine,
+                                      base_q=task.ik(s, smooth, cf), **common)
+    assert np.array_equal(same, smooth)
