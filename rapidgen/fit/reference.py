@@ -1176,8 +1176,8 @@ def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray
     its corners unchecked: the reference 34.0 % of the path below 95 % of v1000 against 31.0 %
     unrefined and the best constant's 33.2 % (a corner at target 23 at 1.6x axis 2's limit,
     the constant's 1.2x). Given ``rules``, a stretch is put back only where the moves at its
-    points keep them (:func:`_moves_excess`) as well as the refined route's do (the refined
-    route may be centred on another route than ``coarse``, one that breaks them). Returns
+    points keep them (:func:`_moves_excess`) as well as the refined route's do (putting a
+    stretch back changes the moves at its two ends, which neither route has). Returns
     (route, the stretches kept refined). With ``harder_only``, a stretch is put back where its
     corners are harder, whatever U it gains, than both ``coarse``'s and those of the joints
     ``base_q[N, 6]`` (rad, the best feasible baseline's; None: not counted) there (the band's
