@@ -639,7 +639,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
     branch's route is then refined on a ``refine_step`` grid (rad; None: not) in a narrow band
     about it where its rules hold it off W's maximum (:func:`rapidgen.fit.refine.held_points`
     and the points near them; the same rules with the fine grid's slack, none, beyond the
-    coarse route's own steps; the cap strictly) and the best total wins. It is then smoothed
+    coarse route's own steps; the cap strictly; the rules during the moves as the rounds
+    keep them, :func:`_move_price`) and the best total wins; where the winner's refined route
+    ends on the band's edge the band moves about it while its total falls. It is then smoothed
     with a Gaussian of ``smooth_length`` (m) of arc length where that keeps every axis within
     the margin and no step above the cap (and, where refined, U within ``EASE_U_COST``), and,
     with ``ease``, chosen again in a narrow band about that with the controller's corners in
@@ -1007,6 +1009,20 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
         raise _with_largest_margin(exc, task, s, dt, n_grid, margin, qdot_cap, branches)
     grid_phi = phis[res.index[b, 0]] + step * np.cumsum(res.steps[b])
     cfx = int(branches[b])
+    rule = fast_allow.astype(float) if fast_kept else None
+    # With the axis speeds relaxed, the smoothing and the easing keep the relaxed speeds (the
+    # grid route's own steps stay allowed): unchecked, smoothing the route of seeded panel 46
+    # near a wrist singularity turned axis 4 29x its speed, where the grid route kept 5x.
+    # Without the motion rule (no feasible baseline, or it cost too much U) they keep the
+    # axis speeds the ladder kept: unchecked, the smoothing and easing of seeded panel 4015's
+    # route turned axes 1.30x their speeds at 22 steps, where the grid route kept 1.11x.
+    speeds = np.asarray(qd[None, :] * (relax or 1.0) * dt[:, None], dtype=float)
+    keep = speeds if rule is None else np.minimum(rule, speeds)
+    # The rules the route keeps during its moves: the refinement's, the smoothing's and the
+    # easing's (:func:`_keep_moves`).
+    move_rules = MoveRules(margin=margin, dt=dt, cap=cap_moves,
+                           speeds=None if stage >= 2 and relax is None else (relax or 1.0),
+                           allow=rule, own=base_sub if rule is not None else None)
     fine: NDArray[np.bool_] | None = None   # the points the winner was refined at
     coarse_phi = grid_phi                    # and its 2-deg route
     if refine_step:
@@ -1032,45 +1048,64 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                                      else None),
                               speeds=relax or 1.0, own=own)
 
-        # (total, route, cfx) of every branch that has a route: the refined one where its
-        # windows have a route (it keeps the coarse pass's rules, on the finer grid, and its
-        # moves inside the margin half way), else the coarse one.
+        # (total, route, cfx, open points, coarse route) of every branch that has a route:
+        # the refined one where its windows have a route (it keeps the coarse pass's rules, on
+        # the finer grid, during its moves too: :func:`_move_price`), else the coarse one.
         cands: list[tuple[float, FloatArray, int, NDArray[np.bool_] | None, FloatArray]] = []
+        prices: dict[int, refine.MoveCost] = {}
         for k in range(len(branches)):
             t_k = float(res.total[k])
             if not math.isfinite(t_k):
                 continue
             coarse, cf = route(res, k), int(branches[k])
             rules = rules_of(coarse, cf)
+            hard_c, cap_c = _moves_excess(task, s, coarse, cf, move_rules)
+            prices[cf] = _move_price(task, move_rules, hard_c, cap_c)
             bound = refine.held_points(task, s, coarse, cf, rules[0], step)
             if bound.any():
                 bound &= _held_by(task, s, coarse, cf, rules[0], step, dt, qdot_cap,
-                                  qd * (relax or 1.0))
+                                  qd * (relax or 1.0), move_rules, hard_c, cap_c)
             wins = refine.windows(bound)
             got = (refine.refine_route(task, s, coarse, cf, *rules, step=refine_step,
-                                       tie_unit=step, margin_between=margin, open_points=wins)
+                                       tie_unit=step, margin_between=margin, open_points=wins,
+                                       move_cost=prices[cf], move_fracs=MOVE_CHECK)
                    if wins.any() else None)
             cands.append((t_k, coarse, cf, None, coarse) if got is None
                          else (got[1], got[0], cf, wins, coarse))
         if cands:
-            _, grid_phi, cfx, fine, coarse_phi = min(cands, key=lambda c: c[0])
-    rule = fast_allow.astype(float) if fast_kept else None
-    # With the axis speeds relaxed, the smoothing and the easing keep the relaxed speeds (the
-    # grid route's own steps stay allowed): unchecked, smoothing the route of seeded panel 46
-    # near a wrist singularity turned axis 4 29x its speed, where the grid route kept 5x.
-    # Without the motion rule (no feasible baseline, or it cost too much U) they keep the
-    # axis speeds the ladder kept: unchecked, the smoothing and easing of seeded panel 4015's
-    # route turned axes 1.30x their speeds at 22 steps, where the grid route kept 1.11x.
-    speeds = np.asarray(qd[None, :] * (relax or 1.0) * dt[:, None], dtype=float)
-    keep = speeds if rule is None else np.minimum(rule, speeds)
+            t_win, grid_phi, cfx, fine, coarse_phi = min(cands, key=lambda c: c[0])
+            # Where the winner's refined route ends on the band's edge, the band held it: the
+            # band moves about the refined route, open there, while the total falls (seeded
+            # panel 6017: the refined route 4 deg below its 2-deg centre, the band's edge,
+            # over 13 targets where the brute-force optimum's is 15 deg below; 4016: 20-40 deg
+            # below over 35 targets).
+            prev, once = coarse_phi, grid_phi
+            for _ in range(refine.REFINE_ROUNDS if fine is not None else 0):
+                assert fine is not None
+                edge = np.abs(grid_phi - prev) >= refine.REFINE_HALF_WIDTH - 0.25 * refine_step
+                if not edge.any():
+                    break
+                more = refine.windows(edge)
+                nxt = refine.refine_route(task, s, grid_phi, cfx, *rules_of(grid_phi, cfx),
+                                          step=refine_step, tie_unit=step,
+                                          margin_between=margin, open_points=more,
+                                          move_cost=prices[cfx], move_fracs=MOVE_CHECK)
+                if nxt is None or not nxt[1] < t_win - 1e-9:
+                    break
+                prev, (grid_phi, t_win), fine = grid_phi, nxt, fine | more
+            if fine is not None and not np.array_equal(grid_phi, once):
+                # A walked stretch whose corners are harder than the first band's route's and
+                # the best baseline's goes back to the first band's (seeded panel 6011: walked,
+                # 38.9 % of the path below 95 % of v1000 against the best constant's 33.4 %
+                # and 29.7 % unwalked).
+                grid_phi, _ = _keep_corners(task, s, grid_phi, once, fine, cfx, margin,
+                                            smooth_length, dt, qdot_cap, keep, move_rules,
+                                            harder_only=True, base_q=base_q)
     if fine is not None and fine.any():
         grid_phi, fine = _keep_corners(task, s, grid_phi, coarse_phi, fine, cfx, margin,
-                                       smooth_length, dt, qdot_cap, keep)
+                                       smooth_length, dt, qdot_cap, keep, move_rules)
     phi = _smooth_route(task, s, grid_phi, cfx, margin, smooth_length, dt, qdot_cap, keep,
                         fine=fine)
-    final_rules = MoveRules(margin=margin, dt=dt, cap=cap_moves,
-                            speeds=None if stage >= 2 and relax is None else (relax or 1.0),
-                            allow=rule, own=base_sub if rule is not None else None)
     if ease:
         # The route chosen again about the smoothed one with the controller's corners in
         # view (rapidgen.fit.corners), at the programmed speed and EASE_SPEED_FACTOR times it,
@@ -1081,28 +1116,28 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
 
         # Both keep the rules during every move as the grid route does (what _keep_moves
         # below would otherwise put back, leaving a kink where it does).
-        limits = move_limits(task, s, grid_phi, cfx, final_rules)
+        limits = move_limits(task, s, grid_phi, cfx, move_rules)
         U_smooth = task.manipulability(np.nan_to_num(task.ik(s, phi, cfx)))
         phi = corners.corner_route(task, s, phi, cfx, dt, margin, w,
                                    corner_rules(task, margin), qdot_cap, keep,
-                                   moves=edge_move_check(task, s, cfx, final_rules, limits))
+                                   moves=edge_move_check(task, s, cfx, move_rules, limits))
         f = EASE_SPEED_FACTOR
         phi = ease_corners(task, s, phi, cfx, margin, dt / f,
                            None if qdot_cap is None else f * qdot_cap, allow=keep,
                            U_ref=U_smooth,
-                           moves=route_move_check(task, s, cfx, final_rules, limits),
+                           moves=route_move_check(task, s, cfx, move_rules, limits),
                            factors=tuple(g / f for g in corner_rules(task, margin).factors))
     # The smoothing and the easing check their steps from point to point: where either
     # makes a move break during it a rule the grid route keeps there (or break it further),
     # the grid route's rotations come back at both ends of that move.
-    phi = _keep_moves(task, s, phi, grid_phi, cfx, final_rules)
+    phi = _keep_moves(task, s, phi, grid_phi, cfx, move_rules)
     W, U, q = task.criterion_at(s, phi, cfx)
     note = ""
     over_cap, _ = _route_excess(task, s, grid_phi, cfx, dt, qdot_cap, step)
     # Within the axis speeds (up to the grid's slack) when the first stage or the first
     # factor (1) found the route.
     speed_limited = stage < 2 or relax == 1.0
-    hard_end, _ = _moves_excess(task, s, phi, cfx, final_rules)
+    hard_end, _ = _moves_excess(task, s, phi, cfx, move_rules)
     broken = np.flatnonzero(~(hard_end <= HELD_RATIO))
     if not speed_limited:
         note = _speed_words(_axes_over(q, qd[None, :] * dt[:, None]), relax, broken.size == 0)
@@ -1112,9 +1147,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                 f"{over_cap.size} of {n - 1} steps (first after path point "
                 f"{int(over_cap[0])})")
     if broken.size:
-        what = ("every axis within its speed" if final_rules.speeds in (None, 1.0)
-                else f"every axis within {final_rules.speeds:g}x its speed")
-        if final_rules.speeds is None:
+        what = ("every axis within its speed" if move_rules.speeds in (None, 1.0)
+                else f"every axis within {move_rules.speeds:g}x its speed")
+        if move_rules.speeds is None:
             what = "every axis inside its margin"
         note = (f"{note}; " if note else "") + (
             f"no route of the 2-deg grid keeps {what} during every move between the points "
@@ -1132,8 +1167,9 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
 
 
 def _held_by(task: Task, s: FloatArray, phi: FloatArray, cfx: int, node_cost: Any,
-             step: float, dt: FloatArray, cap: float | None, qd: FloatArray
-             ) -> NDArray[np.bool_]:
+             step: float, dt: FloatArray, cap: float | None, qd: FloatArray,
+             rules: MoveRules | None = None, hard_lim: FloatArray | None = None,
+             cap_lim: FloatArray | None = None) -> NDArray[np.bool_]:
     """Per point of the grid route phi[N] (rad) on branch cfx: whether moving it alone to
     its cheaper grid neighbour (``step`` rad either side, ``node_cost`` as the refinement's)
     takes a step next to it above the joint-speed-norm cap (rad/s) or an axis above its speed
@@ -1141,7 +1177,10 @@ def _held_by(task: Task, s: FloatArray, phi: FloatArray, cfx: int, node_cost: An
     maximum (:func:`rapidgen.fit.refine.held_points`) is held by one of its two steps: by the
     cap or an axis speed, or else by the controller's allowance of :func:`motion_allowance`
     alone, where the refined route turns phi on the allowance's edge (seeded panel 37: 34 %
-    of the path below 95 % of v1000 against 31 % unrefined and the constant's 33 %)."""
+    of the path below 95 % of v1000 against 31 % unrefined and the constant's 33 %).
+    Given ``rules``, also by those rules during a move next to it (:func:`_moves_excess`):
+    where the moved point's move breaks them (beyond ``hard_lim[N - 1]`` and ``cap_lim[N -
+    1]``, the rule's excess the route may keep per step, :func:`_move_price`)."""
     n = s.shape[0]
     offs = step * np.array([-1.0, 0.0, 1.0])
     q3 = task.ik(s[:, None, :], phi[:, None] + offs[None, :], cfx)       # [N, 3, 6]
@@ -1161,13 +1200,44 @@ def _held_by(task: Task, s: FloatArray, phi: FloatArray, cfx: int, node_cost: An
     out = np.zeros(n, dtype=bool)
     out[1:] |= over(q[:-1], moved[1:])      # the step into the moved point
     out[:-1] |= over(moved[:-1], q[1:])     # the step out of it
+    if rules is not None and n > 1:
+        e = np.arange(n - 1)
+        to = phi + offs[side]
+        lim_h = HELD_RATIO if hard_lim is None else np.maximum(hard_lim, HELD_RATIO)
+        lim_c = 1 + MOVE_TOL if cap_lim is None else np.maximum(cap_lim, 1 + MOVE_TOL)
+        for a, b, at in ((phi, to, 1), (to, phi, 0)):
+            hard, cap_r = _sub_steps(task.robot, _move_chain(task, s, a, cfx, e, b), rules,
+                                     *rules.at(e))
+            bad = ~(hard <= lim_h) | ~(cap_r <= lim_c)
+            out[at:n - 1 + at] |= bad
     return out
+
+
+def _move_price(task: Task, rules: MoveRules, hard_lim: FloatArray, cap_lim: FloatArray
+                ) -> refine.MoveCost:
+    """The refinement's price of moves (:data:`rapidgen.fit.refine.MoveCost`) under ``rules``
+    during them (:func:`_sub_steps`): inf where a hard rule is broken beyond HELD_RATIO or
+    beyond ``hard_lim[N - 1]`` (the coarse route's own excess at that step, which the coarse
+    pass accepted where no route of its grid keeps the rule), ``CAP_PENALTY`` times the
+    sub-step's ratio to the cap where it is above the cap and ``cap_lim[N - 1]`` (the coarse
+    route's own ratio), as the rounds' bans price them (:func:`_step_bans`)."""
+    lim_h = np.maximum(np.asarray(hard_lim, dtype=float), HELD_RATIO)
+    lim_c = np.maximum(np.asarray(cap_lim, dtype=float), 1 + MOVE_TOL)
+
+    def price(e: NDArray[np.int64], chain: FloatArray) -> FloatArray:
+        hard, cap = _sub_steps(task.robot, chain, rules, *rules.at(e))
+        return np.asarray(np.where(~(hard <= lim_h[e]), np.inf,
+                                   np.where(cap > lim_c[e], CAP_PENALTY * cap, 0.0)),
+                          dtype=float)
+
+    return price
 
 
 def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray,
                   fine: NDArray[np.bool_], cfx: int, margin: float, length: float,
-                  dt: FloatArray, cap: float | None, keep: FloatArray
-                  ) -> tuple[FloatArray, NDArray[np.bool_]]:
+                  dt: FloatArray, cap: float | None, keep: FloatArray,
+                  rules: MoveRules | None = None, harder_only: bool = False,
+                  base_q: FloatArray | None = None) -> tuple[FloatArray, NDArray[np.bool_]]:
     """The refined grid route phi[N] (rad) with each refined stretch (a run of ``fine[N]``)
     put back to the ``coarse[N]`` route (rad) where, both smoothed as :func:`path_reference`
     smooths them, its corners are harder in total: the controller's z10 blend at
@@ -1176,7 +1246,14 @@ def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray
     is a programme over pairs of points and does not see corners; seeded panel 37, refined with
     its corners unchecked: the reference 34.0 % of the path below 95 % of v1000 against 31.0 %
     unrefined and the best constant's 33.2 % (a corner at target 23 at 1.6x axis 2's limit,
-    the constant's 1.2x). Returns (route, the stretches kept refined)."""
+    the constant's 1.2x). Given ``rules``, a stretch is put back only where the moves at its
+    points keep them (:func:`_moves_excess`) as well as the refined route's do (putting a
+    stretch back changes the moves at its two ends, which neither route has). Returns
+    (route, the stretches kept refined). With ``harder_only``, a stretch is put back where its
+    corners are harder, whatever U it gains, than both ``coarse``'s and those of the joints
+    ``base_q[N, 6]`` (rad, the best feasible baseline's; None: not counted) there (the band's
+    walk, :func:`path_reference`: the route may slow the controller as much as the baseline,
+    whose speed the program must hold, does)."""
     n = s.shape[0]
     if n < 3:
         return phi, fine
@@ -1195,6 +1272,10 @@ def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray
         return 1.0 - 1.0 / np.sqrt(L), task.manipulability(np.nan_to_num(q))
 
     (slow_f, U_f), (slow_c, U_c) = slowing(phi, fine), slowing(coarse, None)
+    slow_b = np.zeros(n)
+    if harder_only and base_q is not None and np.all(np.isfinite(base_q)):
+        a_b = np.abs(corner_accelerations(s, np.asarray(base_q, dtype=float), dt / f)) / acc_max
+        slow_b[1:-1] = 1.0 - 1.0 / np.sqrt(np.maximum(np.max(a_b, axis=1), 1.0))
     out, kept = phi.copy(), fine.copy()
     # Each stretch where the refined route leaves the coarse one is judged on its own.
     apart = fine & (np.abs(phi - coarse) > 1e-12)
@@ -1207,9 +1288,22 @@ def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray
         # the easing's own trade of U for corners (seeded panels 3017 and 4016: the refined
         # stretch at the worst target gains 3 % and 7 % of U there). Equal corners keep the
         # coarse route: the route changes only for U or for easier corners.
-        if (float(np.sum(slow_f[lo:hi])) >= float(np.sum(slow_c[lo:hi])) - 1e-9
-                and np.all(U_c[a:b] >= (1.0 - EASE_U_COST) * U_f[a:b])):
-            out[a:b] = coarse[a:b]
+        harder = (float(np.sum(slow_f[lo:hi])) > max(float(np.sum(slow_c[lo:hi])),
+                                                     float(np.sum(slow_b[lo:hi]))) + 1e-9
+                  if harder_only else
+                  float(np.sum(slow_f[lo:hi])) >= float(np.sum(slow_c[lo:hi])) - 1e-9
+                  and np.all(U_c[a:b] >= (1.0 - EASE_U_COST) * U_f[a:b]))
+        if harder:
+            trial = out.copy()
+            trial[a:b] = coarse[a:b]
+            if rules is not None:
+                m = np.arange(max(a - 1, 0), min(b, n - 1))
+                h_t, c_t = _moves_excess(task, s, trial, cfx, rules)
+                h_o, c_o = _moves_excess(task, s, out, cfx, rules)
+                if not (np.all(h_t[m] <= np.maximum(h_o[m], HELD_RATIO))
+                        and np.all(c_t[m] <= np.maximum(c_o[m], 1 + MOVE_TOL))):
+                    continue
+            out = trial
             kept[a:b] = False
     return out, kept
 @dataclass(frozen=True)
@@ -1243,13 +1337,15 @@ class MoveRules:
 
 
 def _move_chain(task: Task, s: FloatArray, phi: FloatArray, cfx: int | NDArray[np.int64],
-                e: NDArray[np.int64]) -> FloatArray:
+                e: NDArray[np.int64], phi_to: FloatArray | None = None) -> FloatArray:
     """Joints (rad) [E, M + 2, 6] of the moves e -> e + 1 of the route phi[N] (rad) through
     s[N, 5] at the fractions 0, MOVE_CHECK..., 1 of the way, s and phi linear, on branch
-    ``cfx`` (or one per move, [E])."""
+    ``cfx`` (or one per move, [E]); ``phi_to[N]`` (rad): the rotations the moves end at
+    (default ``phi``)."""
     u = np.concatenate([[0.0], MOVE_CHECK, [1.0]])[None, :]
+    end = phi if phi_to is None else phi_to
     su = s[e, None, :] * (1 - u[..., None]) + s[e + 1, None, :] * u[..., None]
-    pu = phi[e, None] * (1 - u) + phi[e + 1, None] * u
+    pu = phi[e, None] * (1 - u) + end[e + 1, None] * u
     c = cfx if np.isscalar(cfx) else np.asarray(cfx)[:, None]
     return np.asarray(task.ik(su, pu, c), dtype=float)
 
