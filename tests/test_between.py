@@ -143,9 +143,11 @@ def test_the_route_keeps_its_rules_during_every_move(monkeypatch: pytest.MonkeyP
         assert np.all(_speed_ratio(q, dt) <= reference.HELD_RATIO * 1.01)
         assert np.all(_inside(q, reference.HARD_MARGIN * 0.99))
     # The check during the moves is what does it: without it (each step checked from point to
-    # point only, as before) some route turns an axis faster during a move.
-    monkeypatch.setattr(reference, "_moves_excess", lambda task, s, phi, cfx, rules: (
-        np.zeros(s.shape[0] - 1), np.zeros(s.shape[0] - 1)))
+    # point only, as before; every check during the moves, the rounds', the refinement's price,
+    # the corner route's and the easing's, goes through _sub_steps) some route turns an axis
+    # faster during a move.
+    monkeypatch.setattr(reference, "_sub_steps", lambda robot, chain, rules, dt, allow, own=None: (
+        np.zeros(chain.shape[:-2]), np.zeros(chain.shape[:-2])))
     worst = 0.0
     for task, s, _, dt in cases:
         old = reference.path_reference(task, s, dt)
