@@ -147,3 +147,38 @@ def jagged_rules(task: Any, s: np.ndarray, phi: np.ndarray, cfx: int, speed: flo
     cap = float(np.median(np.linalg.norm(d0, axis=1) / dt))
     allow = np.quantile(d0, 0.6, axis=0)[None, :].repeat(d0.shape[0], axis=0)
     return dt, q0, d0, cap, allow
+
+
+def consecutive_piece(seed: int, n: int) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray]:
+    """(IRB 140 task with the default gun, task points s[n, 5] m/rad with s[:, 3] unwrapped,
+    the path's own phi[n] rad unwrapped, step lengths ds[n - 1] m) of n consecutive targets of
+    seeded random panel ``seed``, from a seeded random start."""
+    from rapidgen.fit.task import Task, choose_task_frame
+    from rapidgen.paths.random_panels import random_panel
+    from rapidgen.robot.spec import load_robot
+    from rapidgen.robot.tooldata import default_tool
+
+    _, path = random_panel(seed)
+    T = path.matrices()
+    task = Task(robot=load_robot("irb140"), tool_T=default_tool().tframe,
+                task_R=choose_task_frame(T[:, :3, :3]))
+    s, phi = task.task_of_pose(T)
+    s[:, 3] = np.unwrap(s[:, 3])
+    a = int(np.random.default_rng(seed).integers(0, s.shape[0] - n))
+    s, phi = s[a:a + n], np.unwrap(phi[a:a + n])
+    return task, s, phi, np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+
+
+def jagged_reference(task: Any, s: np.ndarray, seed: int, deg: float = 2.0
+                     ) -> tuple[np.ndarray, int]:
+    """The reference at 500 mm/s (not eased) through s[N, 5] with +-``deg`` of seeded noise on
+    its phi (rad), kept where the noisy pose is within the axis margin: (phi[N], cfx)."""
+    from rapidgen.fit import reference
+    from rapidgen.robot import kinematics
+
+    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
+    ref = reference.path_reference(task, s, ds / 0.5, ease=False)
+    rng = np.random.default_rng(seed)
+    phi = ref.phi + np.radians(rng.uniform(-deg, deg, s.shape[0]))
+    ok = kinematics.within_limits(task.robot, task.ik(s, phi, ref.cfx), reference.HARD_MARGIN)
+    return np.where(ok, phi, ref.phi), ref.cfx

@@ -15,11 +15,11 @@ import math
 
 import numpy as np
 import pytest
+from rapid_values import consecutive_piece
 from scipy.spatial.transform import Rotation
 
 from rapidgen.fit import reference
-from rapidgen.fit.task import Task, choose_task_frame
-from rapidgen.paths.random_panels import random_panel
+from rapidgen.fit.task import Task
 from rapidgen.robot import kinematics
 from rapidgen.robot.spec import load_robot
 from rapidgen.robot.tooldata import default_tool
@@ -33,15 +33,8 @@ U = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
 def _piece(seed: int, n: int) -> tuple[Task, np.ndarray, np.ndarray, np.ndarray]:
     """(task, s[n, 5], the path's own phi[n], dt[n - 1] at v500) of n consecutive targets of
     seeded random panel ``seed``, from a seeded random start."""
-    _, path = random_panel(seed)
-    T = path.matrices()
-    task = Task(robot=ROBOT, tool_T=TOOL.tframe, task_R=choose_task_frame(T[:, :3, :3]))
-    s, phi = task.task_of_pose(T)
-    s[:, 3] = np.unwrap(s[:, 3])
-    a = int(np.random.default_rng(seed).integers(0, s.shape[0] - n))
-    s, phi = s[a:a + n], np.unwrap(phi[a:a + n])
-    dt = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1) / 0.5
-    return task, s, phi, dt
+    task, s, phi, ds = consecutive_piece(seed, n)
+    return task, s, phi, ds / 0.5
 
 
 def _moves(task: Task, s: np.ndarray, phi: np.ndarray, cfx: int) -> np.ndarray:

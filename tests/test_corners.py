@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 from numpy.typing import NDArray
-from rapid_values import jagged_rules, panel_piece, route_slow_share
+from rapid_values import jagged_reference, jagged_rules, panel_piece, route_slow_share
 
 from rapidgen.controller.motion import Limits
 from rapidgen.fit import corners, reference
@@ -28,12 +28,7 @@ MARGIN = reference.HARD_MARGIN
 
 def _jagged(task: Task, s: np.ndarray, seed: int, deg: float = 2.0) -> tuple[np.ndarray, int]:
     """The reference (not eased) with +-``deg`` of seeded noise, within the margin."""
-    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
-    ref = reference.path_reference(task, s, ds / 0.5, ease=False)
-    rng = np.random.default_rng(seed)
-    phi = ref.phi + np.radians(rng.uniform(-deg, deg, s.shape[0]))
-    ok = kinematics.within_limits(ROBOT, task.ik(s, phi, ref.cfx), MARGIN)
-    return np.where(ok, phi, ref.phi), ref.cfx
+    return jagged_reference(task, s, seed, deg)
 
 
 def _slowdown(s: np.ndarray, q: np.ndarray, dt: np.ndarray, per_point: bool = False

@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 import pytest
+from rapid_values import consecutive_piece
 from scipy.spatial.transform import Rotation
 
 from rapidgen.fit import reference, refine
-from rapidgen.fit.task import Task, choose_task_frame
-from rapidgen.paths.random_panels import random_panel
+from rapidgen.fit.task import Task
 from rapidgen.robot import kinematics
 from rapidgen.robot.spec import load_robot
 from rapidgen.robot.tooldata import default_tool
@@ -34,14 +34,8 @@ QUARTERS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
 def _piece(seed: int, n: int, faster: float) -> tuple[Task, np.ndarray, np.ndarray]:
     """(task, s[n, 5], dt[n - 1] at ``faster`` times v500) of n consecutive targets of seeded
     random panel ``seed`` from a seeded random start."""
-    _, path = random_panel(seed)
-    T = path.matrices()
-    task = Task(robot=ROBOT, tool_T=TOOL.tframe, task_R=choose_task_frame(T[:, :3, :3]))
-    s, _ = task.task_of_pose(T)
-    s[:, 3] = np.unwrap(s[:, 3])
-    a = int(np.random.default_rng(seed).integers(0, s.shape[0] - n))
-    s = s[a:a + n]
-    return task, s, np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1) / (0.5 * faster)
+    task, s, _, ds = consecutive_piece(seed, n)
+    return task, s, ds / (0.5 * faster)
 
 
 def _moves(task: Task, s: np.ndarray, phi: np.ndarray, cfx: int) -> np.ndarray:

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 import pytest
-from rapid_values import jagged_rules, panel_piece
+from rapid_values import jagged_reference, jagged_rules, panel_piece
 
 from rapidgen.fit import reference
 from rapidgen.fit.task import Task
@@ -20,14 +20,7 @@ MARGIN = reference.HARD_MARGIN
 
 def _jagged(task: Task, s: np.ndarray, seed: int, deg: float = 2.0) -> tuple[np.ndarray, int]:
     """The unsmoothed reference with +-``deg`` of seeded noise, nodes within the margin."""
-    from rapidgen.robot import kinematics
-
-    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
-    ref = reference.path_reference(task, s, ds / 0.5, ease=False)
-    rng = np.random.default_rng(seed)
-    phi = ref.phi + np.radians(rng.uniform(-deg, deg, s.shape[0]))
-    ok = kinematics.within_limits(task.robot, task.ik(s, phi, ref.cfx), MARGIN)
-    return np.where(ok, phi, ref.phi), ref.cfx
+    return jagged_reference(task, s, seed, deg)
 
 
 def _kept(task: Task, s: np.ndarray, phi: np.ndarray, cfx: int, rules: reference.MoveRules,

@@ -14,10 +14,10 @@ import math
 
 import numpy as np
 import pytest
+from rapid_values import consecutive_piece
 
 from rapidgen.fit import ladder, reference
-from rapidgen.fit.task import Task, choose_task_frame
-from rapidgen.paths.random_panels import random_panel
+from rapidgen.fit.task import Task
 from rapidgen.robot import kinematics
 from rapidgen.robot.spec import load_robot
 from rapidgen.robot.tooldata import default_tool
@@ -30,15 +30,8 @@ G = reference.PATH_GRID
 def _piece(seed: int, n: int = 10) -> tuple[Task, np.ndarray, np.ndarray]:
     """(task, s[n, 5], dt at v500) of n consecutive targets of seeded random panel ``seed``,
     from a seeded random start."""
-    _, path = random_panel(seed)
-    T = path.matrices()
-    task = Task(robot=ROBOT, tool_T=TOOL.tframe, task_R=choose_task_frame(T[:, :3, :3]))
-    s, _ = task.task_of_pose(T)
-    s[:, 3] = np.unwrap(s[:, 3])
-    a = int(np.random.default_rng(seed).integers(0, s.shape[0] - n))
-    s = s[a:a + n]
-    dt = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1) / 0.5
-    return task, s, dt
+    task, s, _, ds = consecutive_piece(seed, n)
+    return task, s, ds / 0.5
 
 
 def _nodes(task: Task, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
