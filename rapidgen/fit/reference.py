@@ -1306,6 +1306,8 @@ def _keep_corners(task: Task, s: FloatArray, phi: FloatArray, coarse: FloatArray
             out = trial
             kept[a:b] = False
     return out, kept
+
+
 @dataclass(frozen=True)
 class MoveRules:
     """The rules a route keeps during each move between neighbouring points of s[N, 5], as the
