@@ -85,8 +85,8 @@ def _refined(task: Task, s: np.ndarray, dt: np.ndarray, during: bool, cap: bool
                                  1, 0.0, own=own)
     mr = reference.MoveRules(margin=reference.HARD_MARGIN, dt=dt, speeds=1.0,
                              cap=peak if cap else None)
-    hard_c, cap_c = reference._moves_excess(task, s, coarse, cf, mr)
-    price = reference._move_price(task, mr, hard_c, cap_c) if during else None
+    limits = reference.move_limits(task, s, coarse, cf, mr)
+    price = reference._move_price(task, mr, limits) if during else None
     got = refine.refine_route(task, s, coarse, cf, *rules, tie_unit=math.radians(2.0),
                               margin_between=reference.HARD_MARGIN, move_cost=price,
                               move_fracs=reference.MOVE_CHECK)

@@ -1059,12 +1059,12 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
                 continue
             coarse, cf = route(res, k), int(branches[k])
             rules = rules_of(coarse, cf)
-            hard_c, cap_c = _moves_excess(task, s, coarse, cf, move_rules)
-            prices[cf] = _move_price(task, move_rules, hard_c, cap_c)
+            limits_c = move_limits(task, s, coarse, cf, move_rules)
+            prices[cf] = _move_price(task, move_rules, limits_c)
             bound = refine.held_points(task, s, coarse, cf, rules[0], step)
             if bound.any():
                 bound &= _held_by(task, s, coarse, cf, rules[0], step, dt, qdot_cap,
-                                  qd * (relax or 1.0), move_rules, hard_c, cap_c)
+                                  qd * (relax or 1.0), move_rules, limits_c)
             wins = refine.windows(bound)
             got = (refine.refine_route(task, s, coarse, cf, *rules, step=refine_step,
                                        tie_unit=step, margin_between=margin, open_points=wins,
@@ -1168,8 +1168,8 @@ def path_reference(task: Task, s: FloatArray, dt: FloatArray, n_grid: int = PATH
 
 def _held_by(task: Task, s: FloatArray, phi: FloatArray, cfx: int, node_cost: Any,
              step: float, dt: FloatArray, cap: float | None, qd: FloatArray,
-             rules: MoveRules | None = None, hard_lim: FloatArray | None = None,
-             cap_lim: FloatArray | None = None) -> NDArray[np.bool_]:
+             rules: MoveRules | None = None,
+             limits: tuple[FloatArray, FloatArray] | None = None) -> NDArray[np.bool_]:
     """Per point of the grid route phi[N] (rad) on branch cfx: whether moving it alone to
     its cheaper grid neighbour (``step`` rad either side, ``node_cost`` as the refinement's)
     takes a step next to it above the joint-speed-norm cap (rad/s) or an axis above its speed
@@ -1179,8 +1179,8 @@ def _held_by(task: Task, s: FloatArray, phi: FloatArray, cfx: int, node_cost: An
     alone, where the refined route turns phi on the allowance's edge (seeded panel 37: 34 %
     of the path below 95 % of v1000 against 31 % unrefined and the constant's 33 %).
     Given ``rules``, also by those rules during a move next to it (:func:`_moves_excess`):
-    where the moved point's move breaks them (beyond ``hard_lim[N - 1]`` and ``cap_lim[N -
-    1]``, the rule's excess the route may keep per step, :func:`_move_price`)."""
+    where the moved point's move breaks them beyond ``limits`` (:func:`move_limits`: the
+    rule's excess the route may keep per step; None: HELD_RATIO and 1 + MOVE_TOL)."""
     n = s.shape[0]
     offs = step * np.array([-1.0, 0.0, 1.0])
     q3 = task.ik(s[:, None, :], phi[:, None] + offs[None, :], cfx)       # [N, 3, 6]
@@ -1203,8 +1203,7 @@ def _held_by(task: Task, s: FloatArray, phi: FloatArray, cfx: int, node_cost: An
     if rules is not None and n > 1:
         e = np.arange(n - 1)
         to = phi + offs[side]
-        lim_h = HELD_RATIO if hard_lim is None else np.maximum(hard_lim, HELD_RATIO)
-        lim_c = 1 + MOVE_TOL if cap_lim is None else np.maximum(cap_lim, 1 + MOVE_TOL)
+        lim_h, lim_c = (HELD_RATIO, 1 + MOVE_TOL) if limits is None else limits
         for a, b, at in ((phi, to, 1), (to, phi, 0)):
             hard, cap_r = _sub_steps(task.robot, _move_chain(task, s, a, cfx, e, b), rules,
                                      *rules.at(e))
@@ -1213,16 +1212,15 @@ def _held_by(task: Task, s: FloatArray, phi: FloatArray, cfx: int, node_cost: An
     return out
 
 
-def _move_price(task: Task, rules: MoveRules, hard_lim: FloatArray, cap_lim: FloatArray
+def _move_price(task: Task, rules: MoveRules, limits: tuple[FloatArray, FloatArray]
                 ) -> refine.MoveCost:
     """The refinement's price of moves (:data:`rapidgen.fit.refine.MoveCost`) under ``rules``
-    during them (:func:`_sub_steps`): inf where a hard rule is broken beyond HELD_RATIO or
-    beyond ``hard_lim[N - 1]`` (the coarse route's own excess at that step, which the coarse
-    pass accepted where no route of its grid keeps the rule), ``CAP_PENALTY`` times the
-    sub-step's ratio to the cap where it is above the cap and ``cap_lim[N - 1]`` (the coarse
-    route's own ratio), as the rounds' bans price them (:func:`_step_bans`)."""
-    lim_h = np.maximum(np.asarray(hard_lim, dtype=float), HELD_RATIO)
-    lim_c = np.maximum(np.asarray(cap_lim, dtype=float), 1 + MOVE_TOL)
+    during them (:func:`_sub_steps`), ``limits`` the coarse route's (:func:`move_limits`: its
+    own excess at a step where it breaks a rule more than HELD_RATIO, which the coarse pass
+    accepted where no route of its grid keeps the rule): inf where a hard rule is broken
+    beyond the hard limit, ``CAP_PENALTY`` times the sub-step's ratio to the cap where it is
+    above the cap limit, as the rounds' bans price them (:func:`_step_bans`)."""
+    lim_h, lim_c = (np.asarray(x, dtype=float) for x in limits)
 
     def price(e: NDArray[np.int64], chain: FloatArray) -> FloatArray:
         hard, cap = _sub_steps(task.robot, chain, rules, *rules.at(e))
