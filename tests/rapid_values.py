@@ -182,3 +182,22 @@ def jagged_reference(task: Any, s: np.ndarray, seed: int, deg: float = 2.0
     phi = ref.phi + np.radians(rng.uniform(-deg, deg, s.shape[0]))
     ok = kinematics.within_limits(task.robot, task.ik(s, phi, ref.cfx), reference.HARD_MARGIN)
     return np.where(ok, phi, ref.phi), ref.cfx
+
+
+def assert_kept_within(task: Any, q0: np.ndarray, q1: np.ndarray, dt: np.ndarray,
+                       cap: float, allow: np.ndarray, margin: float) -> None:
+    """A route changed from joints q0[N, 6] to q1[N, 6] (rad) keeps every axis ``margin``
+    (rad) inside its range, U within EASE_U_COST of q0's at every point, and no step
+    (``dt[N - 1]`` s) above the joint-speed cap (rad/s) or an axis above ``allow[N - 1, 6]``
+    (rad) unless q0's step was already."""
+    from rapidgen.fit import reference
+    from rapidgen.robot import kinematics
+
+    assert np.all(kinematics.within_limits(task.robot, q1, margin))
+    U0, U1 = task.manipulability(q0), task.manipulability(q1)
+    assert np.all(U1 >= (1 - reference.EASE_U_COST) * U0 * (1 - 1e-12))
+    d0 = np.abs(reference._joint_diff(np.diff(q0, axis=0)))
+    d1 = np.abs(reference._joint_diff(np.diff(q1, axis=0)))
+    rate0, rate1 = np.linalg.norm(d0, axis=1) / dt, np.linalg.norm(d1, axis=1) / dt
+    assert np.all(rate1 <= np.maximum(cap, rate0) * (1 + 1e-9))
+    assert np.all(d1 <= np.maximum(allow, d0) * (1 + 1e-9))

@@ -12,7 +12,13 @@ import math
 import numpy as np
 import pytest
 from numpy.typing import NDArray
-from rapid_values import jagged_reference, jagged_rules, panel_piece, route_slow_share
+from rapid_values import (
+    assert_kept_within,
+    jagged_reference,
+    jagged_rules,
+    panel_piece,
+    route_slow_share,
+)
 
 from rapidgen.controller.motion import Limits
 from rapidgen.fit import corners, reference
@@ -24,11 +30,6 @@ from rapidgen.robot.tooldata import default_tool
 ROBOT = load_robot("irb140")
 TOOL = default_tool()
 MARGIN = reference.HARD_MARGIN
-
-
-def _jagged(task: Task, s: np.ndarray, seed: int, deg: float = 2.0) -> tuple[np.ndarray, int]:
-    """The reference (not eased) with +-``deg`` of seeded noise, within the margin."""
-    return jagged_reference(task, s, seed, deg)
 
 
 def _slowdown(s: np.ndarray, q: np.ndarray, dt: np.ndarray, per_point: bool = False
@@ -136,7 +137,7 @@ def test_the_programme_finds_the_best_route_of_its_band(seed: int, loss_cost: fl
     and reach, and at 100 times the price free everywhere, where the route must leave the
     given one)."""
     task, s = panel_piece(seed, n, 1)
-    phi, cfx = _jagged(task, s, seed)
+    phi, cfx = jagged_reference(task, s, seed)
     dt, _, d0, cap, allow = jagged_rules(task, s, phi, cfx, 1.0)   # v1000
     if reach is None:
         # Looser rules: room to leave the given route.
@@ -165,8 +166,8 @@ def test_the_programme_finds_the_best_route_of_its_band(seed: int, loss_cost: fl
 @pytest.mark.parametrize("seed", [9, 21])
 def test_the_route_keeps_every_rule_and_loses_less_speed(seed: int) -> None:
     task, s = panel_piece(seed, 30, 3)
-    phi, cfx = _jagged(task, s, seed)
-    dt, q0, d0, cap, allow = jagged_rules(task, s, phi, cfx, 0.5)   # v500 (priced at v1000 too)
+    phi, cfx = jagged_reference(task, s, seed)
+    dt, q0, _, cap, allow = jagged_rules(task, s, phi, cfx, 0.5)   # v500 (priced at v1000 too)
     rules = reference.corner_rules(task, MARGIN)
     out = corners.corner_route(task, s, phi, cfx, dt, MARGIN, np.ones(s.shape[0]), rules, cap,
                                allow)
@@ -174,13 +175,7 @@ def test_the_route_keeps_every_rule_and_loses_less_speed(seed: int) -> None:
     assert _slowdown(s, q0, dt) > 0.5  # the noise makes corners the controller slows for
     assert _slowdown(s, q1, dt) < _slowdown(s, q0, dt)
     assert np.all(np.abs(out - phi) <= corners.refine.REFINE_HALF_WIDTH + 1e-12)
-    assert np.all(kinematics.within_limits(ROBOT, q1, MARGIN))
-    U0, U1 = task.manipulability(q0), task.manipulability(q1)
-    assert np.all(U1 >= (1 - reference.EASE_U_COST) * U0 * (1 - 1e-12))
-    d1 = np.abs(reference._joint_diff(np.diff(q1, axis=0)))
-    rate0, rate1 = np.linalg.norm(d0, axis=1) / dt, np.linalg.norm(d1, axis=1) / dt
-    assert np.all(rate1 <= np.maximum(cap, rate0) * (1 + 1e-9))
-    assert np.all(d1 <= np.maximum(allow, d0) * (1 + 1e-9))
+    assert_kept_within(task, q0, q1, dt, cap, allow, MARGIN)
     # What the programme prices is what the function that reports it says.
     c, st = corners.route_speed_loss(task, s, q1, dt, rules)
     assert float(np.sum(c) + np.sum(st)) == pytest.approx(_slowdown(s, q1, dt), rel=1e-9)
@@ -190,7 +185,7 @@ def test_pricing_changes_a_route_only_where_the_controller_slows() -> None:
     """At 20 mm/s no corner or step needs more than the axes give: the priced route is the
     unpriced one (W's best of the band under the rules); at v1000 it is not."""
     task, s = panel_piece(9, 30, 3)
-    phi, cfx = _jagged(task, s, 9)
+    phi, cfx = jagged_reference(task, s, 9)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     w = np.ones(s.shape[0])
     rules = reference.corner_rules(task, MARGIN)
@@ -210,7 +205,7 @@ def test_the_route_is_slow_on_less_of_the_path_in_the_controller_model() -> None
     arithmetic): the route chosen with its corners below 95 % of the speed on less of the
     path."""
     task, s = panel_piece(9, 30, 3)
-    phi, cfx = _jagged(task, s, 5)
+    phi, cfx = jagged_reference(task, s, 5)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     out = corners.corner_route(task, s, phi, cfx, ds / 0.5, MARGIN, np.ones(s.shape[0]),
                                reference.corner_rules(task, MARGIN))

@@ -9,12 +9,16 @@ import math
 
 import numpy as np
 import pytest
-from rapid_values import jagged_rules, panel_piece, route_slow_share
+from rapid_values import (
+    assert_kept_within,
+    jagged_reference,
+    jagged_rules,
+    panel_piece,
+    route_slow_share,
+)
 
 from rapidgen.controller.motion import Limits
 from rapidgen.fit import reference
-from rapidgen.fit.task import Task
-from rapidgen.robot import kinematics
 from rapidgen.robot.spec import load_robot
 from rapidgen.robot.tooldata import default_tool
 
@@ -39,21 +43,11 @@ def _excess(s: np.ndarray, q: np.ndarray, speed: float) -> float:
     return float(np.sum(np.clip(load - 1, 0, None)))
 
 
-def _jagged(task: Task, s: np.ndarray, seed: int) -> tuple[np.ndarray, int]:
-    """The reference (not eased) with +-2 deg of seeded noise, within the margin."""
-    ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
-    ref = reference.path_reference(task, s, ds / 0.5, ease=False)
-    rng = np.random.default_rng(seed)
-    phi = ref.phi + np.radians(rng.uniform(-2.0, 2.0, s.shape[0]))
-    ok = kinematics.within_limits(ROBOT, task.ik(s, phi, ref.cfx), reference.HARD_MARGIN)
-    return np.where(ok, phi, ref.phi), ref.cfx
-
-
 @pytest.mark.parametrize("seed", [9, 21])
 def test_easing_lowers_the_controllers_excess_and_keeps_every_rule(seed: int) -> None:
     task, s = panel_piece(seed, 30, 3)
-    phi, cfx = _jagged(task, s, seed)
-    dt, q0, d0, cap, allow = jagged_rules(task, s, phi, cfx, 1.0)   # v1000
+    phi, cfx = jagged_reference(task, s, seed)
+    dt, q0, _, cap, allow = jagged_rules(task, s, phi, cfx, 1.0)   # v1000
     free = reference.ease_corners(task, s, phi, cfx, reference.HARD_MARGIN, dt)
     before = _excess(s, q0, 1.0)
     assert before > 0.5                      # the noise makes corners the controller slows for
@@ -63,18 +57,12 @@ def test_easing_lowers_the_controllers_excess_and_keeps_every_rule(seed: int) ->
                                    allow=allow)
     q1 = task.ik(s, eased, cfx)
     assert _excess(s, q1, 1.0) <= before
-    assert np.all(kinematics.within_limits(ROBOT, q1, reference.HARD_MARGIN))
-    U0, U1 = task.manipulability(q0), task.manipulability(q1)
-    assert np.all(U1 >= (1 - reference.EASE_U_COST) * U0 * (1 - 1e-12))
-    d1 = np.abs(reference._joint_diff(np.diff(q1, axis=0)))
-    rate0, rate1 = np.linalg.norm(d0, axis=1) / dt, np.linalg.norm(d1, axis=1) / dt
-    assert np.all(rate1 <= np.maximum(cap, rate0) * (1 + 1e-9))
-    assert np.all(d1 <= np.maximum(allow, d0) * (1 + 1e-9))
+    assert_kept_within(task, q0, q1, dt, cap, allow, reference.HARD_MARGIN)
 
 
 def test_easing_leaves_a_route_within_the_limits_as_it_is() -> None:
     task, s = panel_piece(9, 30, 3)
-    phi, cfx = _jagged(task, s, 9)
+    phi, cfx = jagged_reference(task, s, 9)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     slow = ds / 0.02                                            # 20 mm/s: nothing to ease
     assert _excess(s, task.ik(s, phi, cfx), 0.02) == 0.0
@@ -86,7 +74,7 @@ def test_the_eased_route_is_slow_on_less_of_the_path_in_the_controller_model() -
     """The controller model's log at v1000 z10 (its own planner, not the easing's
     arithmetic): the eased route below 95 % of the speed on less of the path."""
     task, s = panel_piece(9, 30, 3)
-    phi, cfx = _jagged(task, s, 5)
+    phi, cfx = jagged_reference(task, s, 5)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     eased = reference.ease_corners(task, s, phi, cfx, reference.HARD_MARGIN, ds / 1.0)
     share = [route_slow_share(task, s, p, cfx, ROBOT, TOOL.tframe) for p in (phi, eased)]

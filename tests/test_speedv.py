@@ -18,11 +18,6 @@ from rapidgen.fit.task import Task
 MARGIN = reference.HARD_MARGIN
 
 
-def _jagged(task: Task, s: np.ndarray, seed: int, deg: float = 2.0) -> tuple[np.ndarray, int]:
-    """The unsmoothed reference with +-``deg`` of seeded noise, nodes within the margin."""
-    return jagged_reference(task, s, seed, deg)
-
-
 def _kept(task: Task, s: np.ndarray, phi: np.ndarray, cfx: int, rules: reference.MoveRules,
           limits: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
     """Per move of the route: whether it keeps ``rules`` within ``limits`` during it."""
@@ -35,7 +30,7 @@ def test_the_edge_check_is_the_check_of_the_routes_through_the_edges(seed: int) 
     """The corner programme's check of every edge of a band (one chain per pair of nodes)
     says of each route through the band what the check of that whole route says."""
     task, s = panel_piece(seed, 10, 3)
-    phi, cfx = _jagged(task, s, seed)
+    phi, cfx = jagged_reference(task, s, seed)
     dt, _, _, cap, _ = jagged_rules(task, s, phi, cfx, 1.0)
     rules = reference.MoveRules(margin=MARGIN, dt=dt, speeds=1.0, cap=cap)
     limits = reference.move_limits(task, s, phi, cfx, rules)
@@ -69,7 +64,7 @@ def test_the_easing_keeps_the_rules_during_every_move() -> None:
     broke_without = 0
     for seed in (9, 21, 1):
         task, s = panel_piece(seed, 30, 3)
-        phi, cfx = _jagged(task, s, seed)
+        phi, cfx = jagged_reference(task, s, seed)
         dt, _, _, cap, _ = jagged_rules(task, s, phi, cfx, 1.0)
         rules = reference.MoveRules(margin=MARGIN, dt=dt, speeds=2.0, cap=cap)
         limits = reference.move_limits(task, s, phi, cfx, rules)
@@ -88,7 +83,7 @@ def test_the_easing_prices_the_corners_at_each_speed() -> None:
     counted together (the sum over the corners of the speed lost below 95 %,
     1 - 1/(0.95 sqrt(L)) where positive, L at 1 and 1/2 of dt's speed)."""
     task, s = panel_piece(9, 30, 3)
-    phi, cfx = _jagged(task, s, 9)
+    phi, cfx = jagged_reference(task, s, 9)
     ds = np.linalg.norm(np.diff(s[:, :3], axis=0), axis=1)
     dt = ds / 1.0
     acc = np.asarray(task.robot.qdd_max) * reference.CONTROLLER_LIMIT_SHARE
